@@ -1,0 +1,1 @@
+"""Simulation backends: where the camera is, what it sees, how it moves."""

@@ -1,0 +1,1 @@
+"""Estimation of 3D quantities (pose, depth) from image measurements."""

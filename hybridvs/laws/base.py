@@ -1,0 +1,157 @@
+"""Common structure of the servo laws: inputs, outputs and the solve step.
+
+Every law builds an error ``e`` and a Jacobian ``J`` (``de/dt = J v``) from a
+:class:`Measurement` and a :class:`Goal`, then commands
+
+* ``v = -lambda J^+ e`` (``solver = "pinv"``, Gauss-Newton), or
+* ``v = -lambda J^T e`` (``solver = "transpose"``, gradient descent),
+
+followed by the optional saturation. Rows of points that are not measured are zeroed in both
+``e`` and ``J`` (they then neither pull the pseudo-inverse nor the transpose). All arrays carry a
+leading batch axis ``B``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from hybridvs.config import LawConfig
+from hybridvs.geometry import inv_pose, transform_points
+from hybridvs.camera import project
+from hybridvs.laws.gain import gain_value, saturate
+from hybridvs.laws.linalg import pinv_solve, transpose_solve
+
+FloatArray = NDArray[np.float64]
+BoolArray = NDArray[np.bool_]
+
+
+@dataclass
+class Measurement:
+    """What a law may use at one iteration (batched).
+
+    Attributes:
+        xy: Measured normalized image points ``(B, N, 2)``, NaN where not measured.
+        measured: ``(B, N)`` mask of measured points.
+        depth: Depth estimates of the points ``(B, N)`` (m), used in interaction matrices.
+        c_T_o: Estimated pose of the target in the camera frame ``(B, 4, 4)``; NaN when no
+            estimate is available (too few points).
+        c0_T_c: Model-free estimate of the current camera pose relative to the initial one
+            ``(B, 4, 4)`` (two-view geometry + odometry), or ``None`` when not estimated.
+    """
+
+    xy: FloatArray
+    measured: BoolArray
+    depth: FloatArray
+    c_T_o: FloatArray
+    c0_T_c: FloatArray | None = None
+
+    @property
+    def has_pose(self) -> BoolArray:
+        """``(B,)`` mask of batch entries with a finite pose estimate."""
+        return np.all(np.isfinite(self.c_T_o), axis=(-2, -1))
+
+
+@dataclass
+class Goal:
+    """The desired features, computed once from the desired pose ``cd_T_o`` (batched).
+
+    Attributes:
+        xy: Desired normalized points ``(B, N, 2)``.
+        depth: Desired depths ``(B, N)``.
+        cd_T_o: Desired pose of the target in the camera frame ``(B, 4, 4)``.
+        c0_T_cd: Model-free estimate of the desired camera pose relative to the initial one
+            ``(B, 4, 4)`` (from the initial and desired images), or ``None``.
+    """
+
+    xy: FloatArray
+    depth: FloatArray
+    cd_T_o: FloatArray
+    c0_T_cd: FloatArray | None = None
+
+    @classmethod
+    def from_pose(cls, cd_T_o: FloatArray, points_o: FloatArray) -> Goal:
+        """Project the target points ``(N, 3)`` at the desired pose(s) ``(B, 4, 4)``."""
+        xy, Z = project(transform_points(cd_T_o, points_o))
+        return cls(xy=xy, depth=Z, cd_T_o=cd_T_o)
+
+
+@dataclass
+class LawOutput:
+    """Result of one law evaluation (batched).
+
+    Attributes:
+        twist: Commanded camera twist ``(B, 6)`` (zero where ``ok`` is false).
+        error: The law's (unweighted) error vector ``(B, m)``.
+        gain: ``lambda`` used ``(B,)``.
+        lambda1: 2D weight ``(B,)`` (1 for non-hybrid laws).
+        lambda2: 3D weight ``(B,)`` (1 for non-hybrid laws).
+        ok: ``(B,)`` whether the law had the features it needs.
+    """
+
+    twist: FloatArray
+    error: FloatArray
+    gain: FloatArray
+    lambda1: FloatArray
+    lambda2: FloatArray
+    ok: BoolArray
+
+
+def current_to_desired(meas: Measurement, goal: Goal) -> FloatArray:
+    """``cd_T_c = cd_T_o @ c_T_o^-1`` from the pose estimate (NaN where it is missing)."""
+    return goal.cd_T_o @ inv_pose(meas.c_T_o)
+
+
+def point_mask_rows(measured: BoolArray) -> FloatArray:
+    """Row mask ``(B, 2N)`` of the stacked point features (1 measured, 0 not)."""
+    return np.repeat(measured.astype(float), 2, axis=-1)
+
+
+def nan_to_zero(a: FloatArray) -> FloatArray:
+    """Replace non-finite entries by 0 (for masked rows)."""
+    return np.where(np.isfinite(a), a, 0.0)
+
+
+class ServoLaw:
+    """Base class: subclasses implement :meth:`error_and_jacobian`.
+
+    Attributes:
+        cfg: The law configuration.
+        solver: ``"pinv"`` or ``"transpose"``.
+        gain_factor: Extra constant factor on the gain (the paper's TMJC convention).
+    """
+
+    solver: str = "pinv"
+    gain_factor: float = 1.0
+
+    def __init__(self, cfg: LawConfig) -> None:
+        self.cfg = cfg
+
+    def error_and_jacobian(
+        self, meas: Measurement, goal: Goal, t: float
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, BoolArray]:
+        """Return ``(e, J, row_weights, lambda1, lambda2, ok)``.
+
+        ``e (B, m)`` and ``J (B, m, 6)`` are finite (masked rows set to zero);
+        ``row_weights (B, m)`` multiplies the rows before solving (1 for unweighted laws).
+        """
+        raise NotImplementedError  # abstract
+
+    def compute(self, meas: Measurement, goal: Goal, t: float = 0.0) -> LawOutput:
+        """Evaluate the law at time ``t`` (s)."""
+        e, J, w, lam1, lam2, ok = self.error_and_jacobian(meas, goal, t)
+        lam = gain_value(self.cfg.gain, e) * self.gain_factor
+        v = self.solve(J, e, w)
+        v = saturate(-lam[:, None] * v, self.cfg.saturation)
+        v = np.where(ok[:, None] & np.all(np.isfinite(v), axis=-1, keepdims=True), v, 0.0)
+        return LawOutput(twist=v, error=e, gain=lam, lambda1=lam1, lambda2=lam2, ok=ok)
+
+    def solve(self, J: FloatArray, e: FloatArray, w: FloatArray) -> FloatArray:
+        """``J^+ e`` or ``J^T e`` with row weights ``w`` (applied to ``e`` only for the
+        transpose, and as ``sqrt(w)`` on both ``J`` and ``e`` for the pseudo-inverse)."""
+        if self.solver == "transpose":
+            return transpose_solve(J, w * e)
+        sw = np.sqrt(w)
+        return pinv_solve(sw[..., None] * J, sw * e, self.cfg.pinv.threshold, self.cfg.pinv.damping)

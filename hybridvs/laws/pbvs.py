@@ -1,0 +1,48 @@
+"""Position-based visual servoing (PBVS) from the estimated target pose.
+
+With ``cd_T_c = cd_T_o c_T_o^-1`` and ``theta_u = theta_u(cd_R_c)``:
+
+* ``translation = "cd_t_c"``: ``e = [cd_t_c, theta_u]``, ``L = [[cd_R_c, 0], [0, L_w]]``; the
+  camera centre then moves on a straight line.
+* ``translation = "c_t_o"``: ``e = [c_t_o - cd_t_o, theta_u]``, ``L = [[-I, [c_t_o]x], [0, L_w]]``;
+  the target origin then moves on a straight line in the image.
+
+``v = -lambda L^+ e`` (ViSP ``vpFeatureTranslation`` + ``vpFeatureThetaU``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hybridvs.features.pose import (
+    pose_features_cdc,
+    pose_interaction_cdc,
+    thetau_interaction,
+    translation_cto_interaction,
+)
+from hybridvs.geometry import log3
+from hybridvs.laws.base import Goal, Measurement, ServoLaw, current_to_desired, nan_to_zero
+
+MIN_POINTS = 4  # pose estimation
+
+
+class PBVS(ServoLaw):
+    """PBVS with the translation feature ``cd_t_c`` or ``c_t_o``."""
+
+    def error_and_jacobian(self, meas: Measurement, goal: Goal, t: float):
+        ok = meas.has_pose
+        cdc = current_to_desired(meas, goal)
+        if self.cfg.pbvs.translation == "cd_t_c":
+            e = pose_features_cdc(cdc)
+            J = pose_interaction_cdc(cdc)
+        else:
+            tu = log3(cdc[..., :3, :3])
+            c_t_o = meas.c_T_o[..., :3, 3]
+            e = np.concatenate([c_t_o - goal.cd_T_o[..., :3, 3], tu], axis=-1)
+            J = np.zeros((*e.shape[:-1], 6, 6))
+            J[..., :3, :] = translation_cto_interaction(c_t_o)
+            J[..., 3:, 3:] = thetau_interaction(tu)
+        e = np.where(ok[:, None], nan_to_zero(e), 0.0)
+        J = np.where(ok[:, None, None], nan_to_zero(J), 0.0)
+        ones = np.ones(len(e))
+        return e, J, np.ones_like(e), ones, ones, ok
