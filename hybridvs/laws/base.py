@@ -18,9 +18,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from hybridvs.camera import project
 from hybridvs.config import LawConfig
 from hybridvs.geometry import inv_pose, transform_points
-from hybridvs.camera import project
 from hybridvs.laws.gain import gain_value, saturate
 from hybridvs.laws.linalg import pinv_solve, transpose_solve
 

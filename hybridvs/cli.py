@@ -1,0 +1,125 @@
+"""Command-line interface: ``hybridvs run | laws``.
+
+Every error the package raises on purpose is printed as one line, ``hybridvs: error: ...``, and
+the process exits with status 2 without writing anything.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+from pathlib import Path
+
+from hybridvs import __version__
+from hybridvs.config import LawConfig, Scenario, load_scenario
+from hybridvs.errors import HybridVSError, ScenarioError
+
+EXIT_USAGE = 2
+
+
+def _law_options_text() -> str:
+    """Human-readable list of the laws and their option tables."""
+    from hybridvs.laws import registry
+
+    lines = []
+    law_fields = {f.name: f for f in dataclasses.fields(LawConfig)}
+    for name in registry.names():
+        spec = registry.get(name)
+        lines.append(f"{name:6s} {spec.summary}  (>= {spec.min_points} points)")
+        opts = law_fields[spec.options].default_factory()
+        for f in dataclasses.fields(opts):
+            value = getattr(opts, f.name)
+            if dataclasses.is_dataclass(value):
+                for g in dataclasses.fields(value):
+                    lines.append(
+                        f"         law.{spec.options}.{f.name}.{g.name} = {getattr(value, g.name)!r}"
+                    )
+            else:
+                lines.append(f"         law.{spec.options}.{f.name} = {value!r}")
+    lines.append("common: law.gain.{type,value,a,b,c,at_zero,at_infinity,slope_at_zero}, "
+                 "law.saturation.{max_linear_m_s,max_angular_rad_s}, law.pinv.{threshold,damping}")
+    return "\n".join(lines)
+
+
+def cmd_laws(args: argparse.Namespace) -> int:
+    """``hybridvs laws``: list the registered laws and their options."""
+    print(_law_options_text())
+    return 0
+
+
+def resolve_scenario(args: argparse.Namespace) -> Scenario:
+    """Load the scenario file with ``--backend``, ``--law`` and ``--set`` applied."""
+    overrides = list(args.set or [])
+    if args.backend:
+        overrides.append(f"backend={json.dumps(args.backend)}")
+    if args.law:
+        overrides.append(f"law.name={json.dumps(args.law)}")
+    try:
+        return load_scenario(args.scenario, tuple(overrides))
+    except ScenarioError as err:
+        raise ScenarioError(
+            "", f"{args.scenario}: {err.field + ': ' if err.field else ''}{err.message}"
+        ) from None
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """``hybridvs run SCENARIO``: run one scenario and write its outputs."""
+    from hybridvs.metrics import summary
+    from hybridvs.outputs import available_dir, check_out_dir, write_run
+    from hybridvs.runner import run_scenario
+
+    scenario = resolve_scenario(args)
+    if args.out is not None:
+        out = Path(args.out)
+        check_out_dir(out)
+    else:
+        out = available_dir(Path("runs"), f"{scenario.name}-{scenario.law.name}-{scenario.backend}")
+    result = run_scenario(scenario)
+    summ = summary(result)
+    write_run(out, scenario, result, summ)
+    if not args.quiet:
+        print(
+            f"{scenario.name} [{scenario.law.name}, {scenario.backend}]: {summ['stop_reason']} "
+            f"after {summ['iterations']} iterations; pixel RMS {summ['final_pixel_rms']:.3g} px, "
+            f"pose error {1000 * summ['final_translation_error_m']:.3g} mm / "
+            f"{summ['final_rotation_error_deg']:.3g} deg, retreat "
+            f"{1000 * summ['camera_retreat_m']:.3g} mm"
+        )
+        print(f"outputs: {out}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``hybridvs``."""
+    p = argparse.ArgumentParser(prog="hybridvs", description=__doc__.splitlines()[0])
+    p.add_argument("--version", action="version", version=f"hybridvs {__version__}")
+    sub = p.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="run a scenario and write its outputs")
+    run.add_argument("scenario", help="scenario TOML file (see scenarios/)")
+    run.add_argument("--backend", choices=["ideal", "mujoco"], help="override scenario backend")
+    run.add_argument("--law", help="override law.name (see `hybridvs laws`)")
+    run.add_argument("--out", help="output directory (must not exist or be empty); "
+                     "default runs/<scenario>-<law>-<backend>[-N]")
+    run.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
+                     help="override a scenario field, value in TOML syntax (repeatable)")
+    run.add_argument("--quiet", action="store_true", help="print nothing on success")
+    run.set_defaults(func=cmd_run)
+    laws = sub.add_parser("laws", help="list the control laws and their options")
+    laws.set_defaults(func=cmd_laws)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``hybridvs`` console script."""
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except HybridVSError as err:
+        print(f"hybridvs: error: {err}", file=sys.stderr)
+        return EXIT_USAGE
+
+
+if __name__ == "__main__":
+    sys.exit(main())
