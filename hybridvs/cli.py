@@ -33,13 +33,14 @@ def _law_options_text() -> str:
             value = getattr(opts, f.name)
             if dataclasses.is_dataclass(value):
                 for g in dataclasses.fields(value):
-                    lines.append(
-                        f"         law.{spec.options}.{f.name}.{g.name} = {getattr(value, g.name)!r}"
-                    )
+                    key = f"law.{spec.options}.{f.name}.{g.name}"
+                    lines.append(f"         {key} = {getattr(value, g.name)!r}")
             else:
                 lines.append(f"         law.{spec.options}.{f.name} = {value!r}")
-    lines.append("common: law.gain.{type,value,a,b,c,at_zero,at_infinity,slope_at_zero}, "
-                 "law.saturation.{max_linear_m_s,max_angular_rad_s}, law.pinv.{threshold,damping}")
+    lines.append(
+        "common: law.gain.{type,value,a,b,c,at_zero,at_infinity,slope_at_zero}, "
+        "law.saturation.{max_linear_m_s,max_angular_rad_s}, law.pinv.{threshold,damping}"
+    )
     return "\n".join(lines)
 
 
@@ -100,10 +101,17 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", help="scenario TOML file (see scenarios/)")
     run.add_argument("--backend", choices=["ideal", "mujoco"], help="override scenario backend")
     run.add_argument("--law", help="override law.name (see `hybridvs laws`)")
-    run.add_argument("--out", help="output directory (must not exist or be empty); "
-                     "default runs/<scenario>-<law>-<backend>[-N]")
-    run.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
-                     help="override a scenario field, value in TOML syntax (repeatable)")
+    run.add_argument(
+        "--out",
+        help="output directory (must not exist or be empty); "
+        "default runs/<scenario>-<law>-<backend>[-N]",
+    )
+    run.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY.PATH=VALUE",
+        help="override a scenario field, value in TOML syntax (repeatable)",
+    )
     run.add_argument("--quiet", action="store_true", help="print nothing on success")
     run.set_defaults(func=cmd_run)
     laws = sub.add_parser("laws", help="list the control laws and their options")

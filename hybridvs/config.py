@@ -62,7 +62,9 @@ class PoseSpec:
             try:
                 check_rotation(np.array(self.rotation_matrix), tol=1e-6)
             except GeometryError as err:
-                raise ScenarioError("rotation_matrix", f"{err}; give an orthonormal matrix") from None
+                raise ScenarioError(
+                    "rotation_matrix", f"{err}; give an orthonormal matrix"
+                ) from None
         if not np.all(np.isfinite(self.translation_m)):
             raise ScenarioError("translation_m", "must be finite")
 
@@ -83,7 +85,7 @@ class PoseSpec:
 
 @dataclass(frozen=True)
 class CameraConfig:
-    """Pinhole intrinsics. ``focal_length_px`` sets ``fx = fy`` unless ``fx_px``/``fy_px`` are given.
+    """Pinhole intrinsics; ``focal_length_px`` sets ``fx = fy`` unless ``fx_px``/``fy_px`` given.
 
     The principal point defaults to the image centre ``((w - 1) / 2, (h - 1) / 2)`` (pixel
     centres at integer coordinates, as in OpenCV).
@@ -181,14 +183,19 @@ class GainConfig:
         abc = (self.a, self.b, self.c)
         if all(v is not None for v in visp) and all(v is None for v in abc):
             if not (self.at_zero > 0 and self.at_infinity > 0 and self.slope_at_zero >= 0):
-                raise ScenarioError("at_zero", "adaptive gain needs at_zero > 0, at_infinity > 0, "
-                                    "slope_at_zero >= 0")
+                raise ScenarioError(
+                    "at_zero",
+                    "adaptive gain needs at_zero > 0, at_infinity > 0, slope_at_zero >= 0",
+                )
         elif all(v is not None for v in abc) and all(v is None for v in visp):
             if not (self.c > 0 and self.a + self.c > 0 and self.b >= 0):
                 raise ScenarioError("a", "adaptive gain needs c > 0, a + c > 0 and b >= 0")
         else:
-            raise ScenarioError("type", "adaptive gain needs either a, b, c or at_zero, "
-                                "at_infinity, slope_at_zero (all three of one set)")
+            raise ScenarioError(
+                "type",
+                "adaptive gain needs either a, b, c or at_zero, "
+                "at_infinity, slope_at_zero (all three of one set)",
+            )
 
 
 @dataclass(frozen=True)
@@ -208,7 +215,8 @@ class SaturationConfig:
 @dataclass(frozen=True)
 class PinvConfig:
     """SVD pseudo-inverse: singular values below ``threshold * sigma_max`` are dropped (ViSP's
-    default is 1e-6); ``damping`` mu > 0 uses ``sigma / (sigma^2 + mu^2)`` (damped least squares)."""
+    default is 1e-6); ``damping`` mu > 0 uses ``sigma / (sigma^2 + mu^2)`` (damped least
+    squares)."""
 
     threshold: float = 1e-6
     damping: float = 0.0
@@ -450,7 +458,9 @@ def load_scenario(path: str | Path, overrides: tuple[str, ...] = ()) -> Scenario
     try:
         text = path.read_text()
     except OSError as err:
-        raise ScenarioError("", f"cannot read scenario file {str(path)!r}: {err.strerror}") from None
+        raise ScenarioError(
+            "", f"cannot read scenario file {str(path)!r}: {err.strerror}"
+        ) from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:

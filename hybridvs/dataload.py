@@ -66,7 +66,9 @@ def _convert(value: Any, tp: Any, path: str) -> Any:
             return tuple(_convert(v, args[0], f"{path}[{i}]") for i, v in enumerate(value))
         if len(value) != len(args):
             raise ScenarioError(path, f"must have {len(args)} entries, got {len(value)}")
-        return tuple(_convert(v, a, f"{path}[{i}]") for i, (v, a) in enumerate(zip(value, args)))
+        return tuple(
+            _convert(v, a, f"{path}[{i}]") for i, (v, a) in enumerate(zip(value, args, strict=True))
+        )
     if dataclasses.is_dataclass(tp):
         if not isinstance(value, dict):
             raise ScenarioError(path, f"must be a table, got {value!r}")
@@ -133,7 +135,7 @@ def from_dict(cls: type[T], data: dict[str, Any], path: str = "") -> T:
 
 
 def to_dict(obj: Any) -> Any:
-    """Inverse of :func:`from_dict`: a TOML-ready structure (tuples become lists, ``None`` dropped)."""
+    """Inverse of :func:`from_dict`: a TOML-ready structure (tuples to lists, ``None`` dropped)."""
     if dataclasses.is_dataclass(obj):
         out = {}
         for f in dataclasses.fields(obj):

@@ -67,7 +67,7 @@ def write_trajectory_csv(path: Path, result: RunResult, b: int = 0) -> None:
     with path.open("w", newline="") as f:
         w = csv.writer(f)
         w.writerow(names)
-        for row in zip(*(cols[k] for k in names)):
+        for row in zip(*(cols[k] for k in names), strict=True):
             w.writerow([repr(float(v)) if isinstance(v, np.floating) else int(v) for v in row])
 
 

@@ -242,9 +242,7 @@ def make_backend(scenario: Scenario, c0_T_o: FloatArray, seeds: NDArray[np.int64
         )
     from hybridvs.errors import BackendError
 
-    raise BackendError(
-        f"backend {scenario.backend!r} is not available yet; use --backend ideal"
-    )
+    raise BackendError(f"backend {scenario.backend!r} is not available yet; use --backend ideal")
 
 
 def run_scenarios(

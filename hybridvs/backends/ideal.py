@@ -66,7 +66,10 @@ class IdealCamera:
             pose = np.stack(
                 [
                     estimate_pose(
-                        uv_meas[b], measured[b], self.points_o, self.intrinsics,
+                        uv_meas[b],
+                        measured[b],
+                        self.points_o,
+                        self.intrinsics,
                         None if self._last_pose is None else self._last_pose[b],
                     )
                     for b in range(self.batch_size)

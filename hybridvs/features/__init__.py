@@ -1,6 +1,6 @@
 """Visual features and their interaction matrices (``ds/dt = L @ v`` for a camera twist ``v``)."""
 
-from hybridvs.features.points import point_interaction, point_features
+from hybridvs.features.points import point_features, point_interaction
 from hybridvs.features.pose import (
     pose_features_cdc,
     pose_interaction_cdc,

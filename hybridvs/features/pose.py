@@ -36,11 +36,7 @@ def thetau_interaction(theta_u: ArrayLike) -> FloatArray:
     safe = np.where(theta < 1e-12, 1.0, theta)
     K = skew(w / safe[..., None])  # [u]x
     coef = 1.0 - sinc(theta) / sinc(theta / 2.0) ** 2
-    return (
-        np.eye(3)
-        + (theta / 2.0)[..., None, None] * K
-        + coef[..., None, None] * (K @ K)
-    )
+    return np.eye(3) + (theta / 2.0)[..., None, None] * K + coef[..., None, None] * (K @ K)
 
 
 def pose_features_cdc(cd_T_c: ArrayLike) -> FloatArray:

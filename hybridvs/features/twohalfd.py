@@ -20,7 +20,9 @@ from hybridvs.geometry import log3
 FloatArray = NDArray[np.float64]
 
 
-def twohalfd_features(xy: ArrayLike, Z: ArrayLike, Z_star: ArrayLike, cd_R_c: ArrayLike) -> FloatArray:
+def twohalfd_features(
+    xy: ArrayLike, Z: ArrayLike, Z_star: ArrayLike, cd_R_c: ArrayLike
+) -> FloatArray:
     """Feature vector ``[x, y, log(Z/Z*), theta_u(cd_R_c)]`` of shape ``(..., 6)``.
 
     Args:

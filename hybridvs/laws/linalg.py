@@ -8,7 +8,9 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]
 
 
-def pinv_solve(J: FloatArray, e: FloatArray, threshold: float = 1e-6, damping: float = 0.0) -> FloatArray:
+def pinv_solve(
+    J: FloatArray, e: FloatArray, threshold: float = 1e-6, damping: float = 0.0
+) -> FloatArray:
     """``J^+ e`` through the SVD ``J = U diag(s) V^T``, batched.
 
     ``J^+ = V diag(g(s)) U^T`` with ``g(s) = 1/s`` for ``s > threshold * s_max`` and 0 otherwise
