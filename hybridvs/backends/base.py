@@ -33,6 +33,8 @@ class Observation:
         extras: Backend-specific per-iteration values to log, each ``(B, ...)``, keyed by a
             column prefix (e.g. ``"q"`` for joint positions).
         status: ``(B,)`` backend stop reasons (empty string when fine), e.g. a joint limit.
+        image: The rendered camera image ``(H, W, 3)`` uint8 of task 0 when the backend renders
+            (for viewers; not recorded in the trajectory), else ``None``.
     """
 
     measurement: Measurement
@@ -43,6 +45,7 @@ class Observation:
     true_c_T_o: FloatArray
     extras: dict[str, FloatArray] = field(default_factory=dict)
     status: NDArray[np.str_] | None = None
+    image: NDArray[np.uint8] | None = None
 
 
 class Backend(Protocol):
