@@ -83,6 +83,10 @@ class PoseSpec:
         return make_pose(self.rotation(), np.array(self.translation_m))
 
 
+# The [mujoco] table uses PoseSpec, so it is imported once PoseSpec exists (import cycle).
+from hybridvs.sim.config import MujocoConfig  # noqa: E402
+
+
 @dataclass(frozen=True)
 class CameraConfig:
     """Pinhole intrinsics; ``focal_length_px`` sets ``fx = fy`` unless ``fx_px``/``fy_px`` given.
@@ -370,6 +374,7 @@ class Scenario:
     stop: StopConfig = field(default_factory=StopConfig)
     noise: NoiseConfig = field(default_factory=NoiseConfig)
     ideal: IdealConfig = field(default_factory=IdealConfig)
+    mujoco: MujocoConfig = field(default_factory=MujocoConfig)
 
     def validate(self) -> None:
         if not self.dt_s > 0:
