@@ -1,7 +1,8 @@
 """MuJoCo scene of the UR5 with its wrist camera and the marker target.
 
 Off-screen rendering defaults to EGL (``MUJOCO_GL=egl``); the variable must be set before
-``mujoco`` is first imported, so every module of this package imports ``hybridvs.sim`` first.
+``mujoco`` is first imported. Importing any module of this package runs this file first;
+modules outside it that use MuJoCo import ``hybridvs.sim`` before ``mujoco``.
 
 ``hybridvs.config`` (the scenario) and :mod:`hybridvs.sim.config` (its ``[mujoco]`` table)
 import each other; importing the scenario module first makes the order well defined whichever

@@ -1,0 +1,1 @@
+"""The robot arm: kinematics of the UR5 and its wrist camera (Pinocchio)."""
