@@ -12,6 +12,7 @@ For task ``b`` of a :class:`~hybridvs.runner.RunResult`:
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 from typing import Any
 
@@ -21,11 +22,12 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Rectangle
 
 from hybridvs.config import Scenario
-from hybridvs.geometry import transform_points
 from hybridvs.runner import RunResult
 
 #: Default resolution of the written PNGs (dots per inch).
 DPI = 90
+#: Smallest half-width of the camera-path axes (m).
+MIN_HALF_M = 0.01
 TWIST_LABELS = ("$v_x$", "$v_y$", "$v_z$", r"$\omega_x$", r"$\omega_y$", r"$\omega_z$")
 TWIST_STYLES = ("-", "-", "-", "--", "--", "--")
 
@@ -96,6 +98,8 @@ def plot_velocity(ax: Axes, result: RunResult, b: int = 0, *, legend: bool = Tru
 def plot_camera_path(ax: Any, result: RunResult, b: int = 0, *, legend: bool = True) -> None:
     """Draw the 3-D camera path of task ``b`` (world frame) on a 3-D axes ``ax``.
 
+    The axes are cubic and fit the path and the goal (at least :data:`MIN_HALF_M` each side).
+
     Args:
         ax: An axes made with ``projection="3d"``.
         result: The recorded run.
@@ -105,15 +109,14 @@ def plot_camera_path(ax: Any, result: RunResult, b: int = 0, *, legend: bool = T
     n = _rows(result, b)
     p = result.w_T_c[:n, b, :3, 3]
     goal = result.w_T_cd[b, :3, 3]
-    target = transform_points(result.w_T_o[b], result.points_o)
     ax.plot(p[:, 0], p[:, 1], p[:, 2], color="C0", linewidth=1.5, label="camera")
     ax.plot(*np.stack([p[0], goal]).T, "--", color="C2", linewidth=1.0, label="straight line")
-    ax.scatter(*p[0], color="C0", marker="o", s=25, label="start")
-    ax.scatter(*goal, color="C2", marker="*", s=60, label="goal")
-    ax.scatter(*target.T, color="black", marker=".", s=12, label="target")
-    pts = np.concatenate([p, goal[None], target])
+    ax.scatter(*p[0], color="C0", marker="o", s=40, facecolors="none", label="start")
+    ax.scatter(*goal, color="C2", marker="+", s=60, label="goal")
+    # Scaled to the camera's motion (not to the target, which would hide a small retreat).
+    pts = np.concatenate([p, goal[None]])
     centre = (pts.max(axis=0) + pts.min(axis=0)) / 2
-    half = max(float(np.max(pts.max(axis=0) - pts.min(axis=0))) / 2, 0.05)
+    half = max(float(np.max(pts.max(axis=0) - pts.min(axis=0))) / 2 * 1.1, MIN_HALF_M)
     ax.set_xlim(centre[0] - half, centre[0] + half)
     ax.set_ylim(centre[1] - half, centre[1] + half)
     ax.set_zlim(centre[2] - half, centre[2] + half)
@@ -121,13 +124,21 @@ def plot_camera_path(ax: Any, result: RunResult, b: int = 0, *, legend: bool = T
     ax.set_ylabel("y (m)", fontsize=7)
     ax.set_zlabel("z (m)", fontsize=7)
     ax.tick_params(labelsize=6)
+    ax.locator_params(nbins=4)
     if legend:
         ax.legend(loc="upper left", fontsize=6)
 
 
 def _save(fig: Figure, path: Path, dpi: int) -> Path:
+    """Render ``fig`` and write it as a 256-colour PNG (about 3x smaller than RGBA)."""
+    from PIL import Image  # matplotlib's own dependency
+
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi)
+    buf = io.BytesIO()
+    fig.savefig(buf, dpi=dpi, format="png")
+    buf.seek(0)
+    with Image.open(buf) as im:
+        im.convert("RGB").quantize(colors=256, dither=Image.Dither.NONE).save(path, optimize=True)
     return path
 
 
