@@ -16,8 +16,9 @@ One :class:`RerunLogger` per run, plugged into the runner as
   ``tracks/segNNNN`` (each feature's track, growing line strips).
 * ``arm``: the UR5 URDF of example-robot-data (only when the backend reports joint positions
   ``obs.extras["q"]``), its joints animated from ``q`` through rerun's URDF transform frames.
-* ``plots``: ``error/error_norm``, ``error/pixel_rms_px``, ``twist/{vx,vy,vz,wx,wy,wz}``,
-  ``weights/{lambda1,lambda2}``, ``gain/lambda`` and ``dq/<joint>`` (when ``extras["dq"]``).
+* ``plots``: ``error/error_norm``, ``error/pixel_rms_px``, ``twist`` (six series vx..wz, camera
+  frame), ``weights`` (lambda1, lambda2), ``gain`` and ``dq`` (one series per joint, when the
+  backend reports ``extras["dq"]``).
 
 Growing line strips are cut into segments of :data:`SEGMENT` rows: each iteration re-logs only
 the current segment, so the cost per iteration is bounded and scrubbing back in time shows the
@@ -135,10 +136,10 @@ class _Segments:
     def add(self, p: FloatArray) -> tuple[str, FloatArray]:
         """Append ``p`` (``(S, d)``: one point per strip) and return the entity and the current
         segment ``(S, L, d)`` to log (segments overlap by one point, so the line is whole)."""
-        self.points.append(p)
-        if len(self.points) > self.length:
+        if len(self.points) >= self.length:  # full: the next segment starts at its last point
             self.points = self.points[-1:]
             self.index += 1
+        self.points.append(p)
         seg = np.stack(self.points, axis=1)
         return f"{self.entity}/seg{self.index:04d}", seg
 
@@ -285,10 +286,11 @@ class RerunLogger:
         """The default layout: image view and 3-D view side by side, time series below."""
         rrb = self.rr.blueprint
         series = [
-            rrb.TimeSeriesView(origin="plots/error", name="error"),
+            rrb.TimeSeriesView(origin="plots/error/error_norm", name="|e|"),
+            rrb.TimeSeriesView(origin="plots/error/pixel_rms_px", name="pixel RMS (px)"),
             rrb.TimeSeriesView(origin="plots/twist", name="twist (camera frame)"),
             rrb.TimeSeriesView(
-                origin="plots", contents=["plots/weights/**", "plots/gain/**"], name="weights"
+                origin="plots", contents=["plots/weights", "plots/gain"], name="weights, gain"
             ),
         ]
         if self.scenario.backend == "mujoco":
@@ -353,17 +355,15 @@ class RerunLogger:
             rr.Points2D(g, colors=self._colors, radii=1.0, labels=self._labels, show_labels=False),
             static=True,
         )
-        for name in TWIST_NAMES:
-            rec.log(f"plots/twist/{name}", rr.SeriesLines(names=name), static=True)
-        names = {
-            "error/error_norm": "|e|",
-            "error/pixel_rms_px": "pixel RMS (px)",
-            "weights/lambda1": "lambda1 (2D)",
-            "weights/lambda2": "lambda2 (3D)",
-            "gain/lambda": "gain lambda",
+        styles = {
+            "plots/twist": list(TWIST_NAMES),
+            "plots/weights": ["lambda1 (2D)", "lambda2 (3D)"],
+            "plots/gain": ["lambda"],
+            "plots/error/error_norm": ["|e|"],
+            "plots/error/pixel_rms_px": ["pixel RMS (px)"],
         }
-        for path, label in names.items():
-            rec.log(f"plots/{path}", rr.SeriesLines(names=label), static=True)
+        for path, labels in styles.items():
+            rec.log(path, rr.SeriesLines(names=labels), static=True)
 
     def _log_first(self, obs: Observation) -> None:
         """Static parts that need the first observation (world poses, image or not, arm)."""
@@ -411,9 +411,11 @@ class RerunLogger:
             except Exception as err:  # optional: a missing URDF or mesh must not stop the run
                 self._arm_failed = True
                 print(f"hybridvs: rerun: arm model not logged ({err})", file=sys.stderr)
-            if self._arm is not None and "dq" in obs.extras:
-                for name in self._arm.joint_names:
-                    rec.log(f"plots/dq/{name}", rr.SeriesLines(names=name), static=True)
+        if "dq" in obs.extras:
+            n = np.asarray(obs.extras["dq"][self.task]).size
+            names = self._arm.joint_names if self._arm is not None else []
+            names = names if len(names) == n else [f"joint{i}" for i in range(n)]
+            rec.log("plots/dq", rr.SeriesLines(names=names), static=True)
 
     # -- per iteration ------------------------------------------------------------------------
 
@@ -462,22 +464,13 @@ class RerunLogger:
         rms = float(np.sqrt(np.mean(np.sum((obs.true_uv_px[b] - self.goal_uv) ** 2, axis=-1))))
         rec.log("plots/error/error_norm", rr.Scalars(float(np.linalg.norm(out.error[b]))))
         rec.log("plots/error/pixel_rms_px", rr.Scalars(rms))
-        for i, name in enumerate(TWIST_NAMES):
-            rec.log(f"plots/twist/{name}", rr.Scalars(float(out.twist[b, i])))
-        rec.log("plots/weights/lambda1", rr.Scalars(float(out.lambda1[b])))
-        rec.log("plots/weights/lambda2", rr.Scalars(float(out.lambda2[b])))
-        rec.log("plots/gain/lambda", rr.Scalars(float(out.gain[b])))
-
+        rec.log("plots/twist", rr.Scalars(out.twist[b]))
+        rec.log("plots/weights", rr.Scalars([out.lambda1[b], out.lambda2[b]]))
+        rec.log("plots/gain", rr.Scalars(float(out.gain[b])))
         if self._arm is not None:
             self._arm.log(rec, np.asarray(obs.extras["q"][b], dtype=float).ravel())
-            if "dq" in obs.extras:
-                dq = np.asarray(obs.extras["dq"][b], dtype=float).ravel()
-                for name, value in zip(self._arm.joint_names, dq, strict=False):
-                    rec.log(f"plots/dq/{name}", rr.Scalars(float(value)))
-        elif "dq" in obs.extras:
-            dq = np.asarray(obs.extras["dq"][b], dtype=float).ravel()
-            for i, value in enumerate(dq):
-                rec.log(f"plots/dq/joint{i}", rr.Scalars(float(value)))
+        if "dq" in obs.extras:
+            rec.log("plots/dq", rr.Scalars(np.asarray(obs.extras["dq"][b], dtype=float).ravel()))
 
     # -- ending -------------------------------------------------------------------------------
 
