@@ -196,7 +196,11 @@ def _fake_observation(scenario: Scenario, k: int) -> tuple[Observation, LawOutpu
         in_image=np.ones((1, n), bool),
         true_w_T_c=np.eye(4)[None],
         true_c_T_o=c_T_o,
-        extras={"q": np.full((1, 6), 0.1 * k), "dq": np.full((1, 6), 0.1)},
+        extras={
+            "q": np.full((1, 6), 0.1 * k),
+            "dq": np.full((1, 6), 0.1),
+            "sigma_min": np.array([0.2]),
+        },
         image=image,
     )
     out = LawOutput(
@@ -223,7 +227,7 @@ def test_arm_image_and_joint_velocities_are_logged(tmp_path: Path) -> None:
     entities = rrd_entities(rrd)
     joints = ("shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3")
     expected = {f"/arm/joint_states/{j}_joint" for j in joints}
-    expected |= {"/arm", "/world/camera/image/rgb", "/plots/dq"}
+    expected |= {"/arm", "/world/camera/image/rgb", "/plots/dq", "/plots/extras/sigma_min"}
     assert expected <= entities, expected - entities
     assert any(e.startswith("/arm/ur5/visual_geometries/") for e in entities)
     assert "/world/camera/image/background" not in entities

@@ -18,7 +18,8 @@ One :class:`RerunLogger` per run, plugged into the runner as
   ``obs.extras["q"]``), its joints animated from ``q`` through rerun's URDF transform frames.
 * ``plots``: ``error/error_norm``, ``error/pixel_rms_px``, ``twist`` (six series vx..wz, camera
   frame), ``weights`` (lambda1, lambda2), ``gain`` and ``dq`` (one series per joint, when the
-  backend reports ``extras["dq"]``).
+  backend reports ``extras["dq"]``) and ``extras/<key>`` for every other scalar backend extra
+  (e.g. ``sigma_min``, ``detected``).
 
 Growing line strips are cut into segments of :data:`SEGMENT` rows: each iteration re-logs only
 the current segment, so the cost per iteration is bounded and scrubbing back in time shows the
@@ -295,6 +296,7 @@ class RerunLogger:
         ]
         if self.scenario.backend == "mujoco":
             series.append(rrb.TimeSeriesView(origin="plots/dq", name="joint velocities"))
+            series.append(rrb.TimeSeriesView(origin="plots/extras", name="backend"))
         return rrb.Blueprint(
             rrb.Vertical(
                 rrb.Horizontal(
@@ -471,6 +473,11 @@ class RerunLogger:
             self._arm.log(rec, np.asarray(obs.extras["q"][b], dtype=float).ravel())
         if "dq" in obs.extras:
             rec.log("plots/dq", rr.Scalars(np.asarray(obs.extras["dq"][b], dtype=float).ravel()))
+        for key, values in obs.extras.items():
+            if key not in ("q", "dq"):
+                v = np.asarray(values[b], dtype=float).ravel()
+                if v.size == 1:
+                    rec.log(f"plots/extras/{key}", rr.Scalars(float(v[0])))
 
     # -- ending -------------------------------------------------------------------------------
 
