@@ -368,7 +368,7 @@ def homography_pose(xy_a: ArrayLike, xy_b: ArrayLike) -> tuple[FloatArray, Float
         raise DegenerateGeometryError("coplanar", "no homography could be fitted")
     _, Rs, ts, ns = cv2.decomposeHomographyMat(H, np.eye(3))
     keep = cv2.filterHomographyDecompByVisibleRefpoints(
-        Rs, ns, b.reshape(-1, 1, 2), a.reshape(-1, 1, 2)
+        Rs, ns, b.reshape(-1, 1, 2).astype(np.float32), a.reshape(-1, 1, 2).astype(np.float32)
     )
     idx = range(len(Rs)) if keep is None else [int(i) for i in np.ravel(keep)]
     scored = []
