@@ -10,10 +10,10 @@
   <worldbody>
     <body name="camera_mount">
       <geom name="flange_plate" type="cylinder" size="0.032 0.004" pos="0 0 0.004"
-            material="mount"/>
+            material="mount" group="2"/>
       <body name="camera_cv">
         <geom name="camera_housing" type="box" size="0.03 0.02 0.02" pos="0 0 -0.024"
-              material="mount"/>
+              material="mount" group="2"/>
         <site name="camera_cv" size="0.002" rgba="0 0 0 0"/>
         <camera name="wrist_camera" quat="0 1 0 0" mode="fixed"/>
       </body>

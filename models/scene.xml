@@ -26,12 +26,16 @@
            diffuse="0.5 0.5 0.5" specular="0 0 0"/>
     <light name="fill" pos="-0.5 0.8 1.5" dir="0.4 -0.4 -1" directional="true" castshadow="false"
            diffuse="0.25 0.25 0.25" specular="0 0 0"/>
-    <geom name="floor" type="plane" pos="0 0 -0.75" size="3 3 0.05" material="floor"/>
-    <geom name="pedestal" type="cylinder" pos="0 0 -0.375" size="0.09 0.375" material="pedestal"/>
+    <!-- Group 3: scenery the wrist camera does not see in the servo tasks (hidden from its
+         render unless mujoco.render.full_scene; each geom costs ~0.1-0.5 ms on llvmpipe). -->
+    <geom name="floor" type="plane" pos="0 0 -0.75" size="3 3 0.5" material="floor" group="3"/>
+    <geom name="pedestal" type="cylinder" pos="0 0 -0.375" size="0.09 0.375" material="pedestal"
+          group="3"/>
     <!-- Table top at z = -0.29 m: the default target (mujoco.target_in_world, z = -0.2 m with its
          board 8 cm behind the marker plane) rests on it. -->
-    <geom name="table_top" type="box" pos="0.55 0.1 -0.31" size="0.35 0.5 0.02" material="table"/>
-    <geom name="table_leg" type="box" pos="0.55 0.1 -0.54" size="0.05 0.05 0.21" material="table"/>
+    <geom name="table_top" type="box" pos="0.6 0.1 -0.31" size="0.6 0.8 0.02" material="table"/>
+    <geom name="table_leg" type="box" pos="0.6 0.1 -0.54" size="0.05 0.05 0.21" material="table"
+          group="3"/>
     <frame name="robot_base" pos="0 0 0"/>
   </worldbody>
 </mujoco>

@@ -110,12 +110,16 @@ class RenderConfig:
     Attributes:
         shadows, reflections, skybox: Costly visual effects, off by default.
         multisamples: MSAA samples of the off-screen buffer (0 = off).
+        full_scene: Also draw the arm, its camera mount, the floor and the pedestal in the
+            wrist image. They are out of its view in the servo tasks (the camera looks away
+            from the arm, at the table); leaving them out saves ~2 ms per frame on llvmpipe.
     """
 
     shadows: bool = False
     reflections: bool = False
     skybox: bool = False
     multisamples: int = 0
+    full_scene: bool = False
 
     def validate(self) -> None:
         if self.multisamples not in (0, 2, 4, 8, 16):

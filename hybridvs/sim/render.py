@@ -2,7 +2,9 @@
 
 On a software OpenGL (Mesa llvmpipe) shadows, reflections, the skybox and multisampling
 dominate the cost of a frame (~50 ms at 640x480 instead of a few ms), so they are off unless the
-scenario's ``[mujoco.render]`` table turns them on. The image is returned top row first, RGB,
+scenario's ``[mujoco.render]`` table turns them on. Every drawn geom costs ~0.1-0.5 ms there, so
+the arm, its camera mount and the scenery out of view (floor, pedestal) are not drawn in the
+wrist image unless ``full_scene`` is set. The image is returned top row first, RGB,
 ``(H, W, 3)`` uint8, with pixel ``(u, v)`` at column ``u`` and row ``v`` (OpenCV convention).
 """
 
@@ -14,6 +16,7 @@ from numpy.typing import NDArray
 
 from hybridvs.errors import BackendError
 from hybridvs.sim.config import RenderConfig
+from hybridvs.sim.scene import ROBOT_GROUP, SCENERY_GROUP
 
 
 class CameraRenderer:
@@ -47,6 +50,9 @@ class CameraRenderer:
         scn.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = options.reflections
         scn.flags[mujoco.mjtRndFlag.mjRND_SKYBOX] = options.skybox
         self._option = mujoco.MjvOption()
+        if not options.full_scene:
+            self._option.geomgroup[ROBOT_GROUP] = 0
+            self._option.geomgroup[SCENERY_GROUP] = 0
         self._image = np.empty((height, width, 3), dtype=np.uint8)
 
     def render(self, data: mujoco.MjData) -> NDArray[np.uint8]:

@@ -54,6 +54,9 @@ BOARD_MARGIN_M = 0.04
 ROBOT_PREFIX = "ur5/"
 MOUNT_PREFIX = "mount/"
 TARGET_PREFIX = "target/"
+#: Geom groups: the arm and its camera mount, and the scenery out of the wrist camera's view.
+ROBOT_GROUP = 2
+SCENERY_GROUP = 3
 CAMERA_NAME = MOUNT_PREFIX + "wrist_camera"
 CAMERA_SITE = MOUNT_PREFIX + "camera_cv"
 TARGET_SITE = TARGET_PREFIX + "target_frame"
@@ -131,6 +134,7 @@ def load_robot_spec() -> mujoco.MjSpec:
             spec.delete(geom)
     for geom in spec.geoms:
         geom.rgba = (0.72, 0.72, 0.74, 1.0)
+        geom.group = ROBOT_GROUP
         geom.contype = 0
         geom.conaffinity = 0
     return spec
@@ -240,6 +244,7 @@ def build_spec(
     bracket.fromto = (0.0, 0.0, 0.008, *back)
     bracket.size = (0.012, 0.0, 0.0)
     bracket.material = MOUNT_PREFIX + "mount"
+    bracket.group = ROBOT_GROUP
     for body in (mount, cam_body):
         body.gravcomp = 1.0 if mj.actuator.gravity_compensation else 0.0
     for geom in mount.geoms + cam_body.geoms:

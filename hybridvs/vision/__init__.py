@@ -1,0 +1,1 @@
+"""Image processing: detection of the target markers in rendered images."""
