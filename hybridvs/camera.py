@@ -90,5 +90,6 @@ def project(points_c: ArrayLike) -> tuple[FloatArray, FloatArray]:
     Z = p[..., 2]
     with np.errstate(divide="ignore", invalid="ignore"):
         xy = p[..., :2] / Z[..., None]
-    xy = np.where((Z > 0)[..., None], xy, np.nan)
+    if not (Z > 0).all():
+        xy = np.where((Z > 0)[..., None], xy, np.nan)
     return xy, Z

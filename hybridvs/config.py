@@ -408,9 +408,9 @@ class Scenario:
                 f"{self.law.twohalfd.reference_point}",
             )
 
-    def with_overrides(self, **changes: Any) -> Scenario:
-        """A copy with top-level fields replaced (validated again)."""
-        return validated(replace(self, **changes))
+    def with_law(self, name: str) -> Scenario:
+        """A copy running law ``name`` (checked against the registry)."""
+        return validated(replace(self, law=replace(self.law, name=name)))
 
 
 def validated(scenario: Scenario) -> Scenario:

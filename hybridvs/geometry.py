@@ -24,6 +24,12 @@ FloatArray = NDArray[np.float64]
 
 _SMALL = 1e-8
 
+#: Linear map from ``v`` to the 9 entries of ``[v]x`` (row-major): ``vec([v]x) = v @ _SKEW``.
+_SKEW = np.zeros((3, 9))
+for _k, (_i, _j) in enumerate(((2, 1), (0, 2), (1, 0))):
+    _SKEW[_k, 3 * _i + _j] = 1.0
+    _SKEW[_k, 3 * _j + _i] = -1.0
+
 
 def skew(v: ArrayLike) -> FloatArray:
     """Cross-product matrix ``[v]x`` with ``[v]x @ w = v x w``.
@@ -35,42 +41,49 @@ def skew(v: ArrayLike) -> FloatArray:
         Matrices of shape ``(..., 3, 3)``.
     """
     v = np.asarray(v, dtype=float)
-    out = np.zeros((*v.shape[:-1], 3, 3))
-    out[..., 0, 1] = -v[..., 2]
-    out[..., 0, 2] = v[..., 1]
-    out[..., 1, 0] = v[..., 2]
-    out[..., 1, 2] = -v[..., 0]
-    out[..., 2, 0] = -v[..., 1]
-    out[..., 2, 1] = v[..., 0]
-    return out
+    return (v @ _SKEW).reshape(*v.shape[:-1], 3, 3)
+
+
+_I3 = np.eye(3)
+_VEE_ROWS = np.array([2, 0, 1])
+_VEE_COLS = np.array([1, 2, 0])
 
 
 def sinc(x: ArrayLike) -> FloatArray:
-    """Unnormalised sinc, ``sin(x) / x`` with ``sinc(0) = 1`` (ViSP's ``vpMath::sinc``)."""
-    x = np.asarray(x, dtype=float)
-    small = np.abs(x) < 1e-4
-    xs = np.where(small, 1.0, x)
-    return np.where(small, 1.0 - x * x / 6.0, np.sin(xs) / xs)
+    """Unnormalised sinc, ``sin(x) / x`` with ``sinc(0) = 1`` (ViSP's ``vpMath::sinc``).
+
+    ``sin(x) / x`` is accurate for every ``x != 0`` in floating point; adding ``1e-300`` to
+    ``|x|`` (which changes no representable ``|x| > 1e-284``) makes ``x = 0`` give exactly 1.
+    """
+    xs = np.abs(np.asarray(x, dtype=float)) + 1e-300
+    return np.sin(xs) / xs
+
+
+def _norm3(v: FloatArray) -> FloatArray:
+    return np.sqrt((v * v).sum(axis=-1))
 
 
 def _so3_coeffs(theta: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Coefficients ``a = sin t / t``, ``b = (1 - cos t) / t^2``, ``c = (t - sin t) / t^3``.
+    """``a = sin t / t``, ``b = (1 - cos t) / t^2 = sinc(t/2)^2 / 2``, ``c = (1 - a) / t^2``.
 
-    Taylor expansions are used below ``1e-4`` rad so that all three are smooth at zero.
+    ``a`` and ``b`` are evaluated in forms free of cancellation; ``c`` uses its Taylor expansion
+    ``1/6 - t^2/120`` below ``1e-3`` rad.
     """
-    small = theta < 1e-4
-    t = np.where(small, 1.0, theta)
+    a = sinc(theta)
+    b = 0.5 * sinc(0.5 * theta) ** 2
     t2 = theta * theta
-    a = np.where(small, 1.0 - t2 / 6.0, np.sin(t) / t)
-    b = np.where(small, 0.5 - t2 / 24.0, (1.0 - np.cos(t)) / (t * t))
-    c = np.where(small, 1.0 / 6.0 - t2 / 120.0, (t - np.sin(t)) / (t * t * t))
+    if theta.min(initial=1.0) > 1e-3:
+        c = (1.0 - a) / t2
+    else:
+        t = np.maximum(theta, 1e-3)
+        c = np.where(theta < 1e-3, 1.0 / 6.0 - t2 / 120.0, (1.0 - sinc(t)) / (t * t))
     return a, b, c
 
 
 def exp3(theta_u: ArrayLike) -> FloatArray:
     """Rotation matrix of a theta-u vector (Rodrigues).
 
-    ``R = I + sinc(t) [w]x + (1 - cos t) / t^2 [w]x^2`` with ``w = theta * u``, ``t = |w|``.
+    ``R = cos t I + sinc(t) [w]x + (1 - cos t) / t^2 w w^T`` with ``w = theta * u``, ``t = |w|``.
 
     Args:
         theta_u: Rotation vectors, shape ``(..., 3)``.
@@ -79,11 +92,12 @@ def exp3(theta_u: ArrayLike) -> FloatArray:
         Rotation matrices, shape ``(..., 3, 3)``.
     """
     w = np.asarray(theta_u, dtype=float)
-    theta = np.linalg.norm(w, axis=-1)
-    a, b, _ = _so3_coeffs(theta)
-    K = skew(w)
-    K2 = K @ K
-    return np.eye(3) + a[..., None, None] * K + b[..., None, None] * K2
+    theta = _norm3(w)
+    a = sinc(theta)
+    b = 0.5 * sinc(0.5 * theta) ** 2
+    R = (a[..., None, None] * skew(w)) + b[..., None, None] * (w[..., :, None] * w[..., None, :])
+    R += np.cos(theta)[..., None, None] * np.eye(3)
+    return R
 
 
 def log3(R: ArrayLike) -> FloatArray:
@@ -91,7 +105,7 @@ def log3(R: ArrayLike) -> FloatArray:
 
     Uses ``theta = atan2(|vee(R - R^T)| / 2, (tr R - 1) / 2)``, exact to machine precision for
     small angles; near ``theta = pi`` the axis is read from the symmetric part
-    ``(R + I) / 2 = u u^T`` (largest diagonal entry), with the sign fixed by ``vee(R - R^T)``.
+    ``(R + R^T) / 2 - cos(theta) I = (1 - cos theta) u u^T`` (see :func:`_log3_near_pi`).
 
     Args:
         R: Rotation matrices, shape ``(..., 3, 3)``.
@@ -100,17 +114,22 @@ def log3(R: ArrayLike) -> FloatArray:
         Theta-u vectors, shape ``(..., 3)``.
     """
     R = np.asarray(R, dtype=float)
-    vee = np.stack(
-        [R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]],
-        axis=-1,
-    )
-    s = 0.5 * np.linalg.norm(vee, axis=-1)
+    A = R - np.swapaxes(R, -1, -2)
+    vee = A[..., _VEE_ROWS, _VEE_COLS]  # [R21 - R12, R02 - R20, R10 - R01]
+    s = 0.5 * _norm3(vee)
     c = 0.5 * (np.trace(R, axis1=-2, axis2=-1) - 1.0)
-    theta = np.arctan2(s, np.clip(c, -1.0, 1.0))
+    theta = np.arctan2(s, c)
     # Regular branch: theta_u = theta / (2 sin theta) * vee.
-    st = sinc(theta)
-    regular = vee / (2.0 * st)[..., None]
-    # Near pi: u u^T = (R + I) / 2 - (symmetric residual vanishes at pi exactly).
+    out = vee * (0.5 / sinc(theta))[..., None]
+    near_pi = (1.0 + c) < 1e-4
+    if np.any(near_pi):
+        out = np.where(near_pi[..., None], _log3_near_pi(R, c, theta, vee), out)
+    return out
+
+
+def _log3_near_pi(R: FloatArray, c: FloatArray, theta: FloatArray, vee: FloatArray) -> FloatArray:
+    """Near ``theta = pi``: ``(R + R^T)/2 - cos(theta) I = (1 - cos theta) u u^T``; the axis is
+    the column of the largest diagonal entry, its sign fixed by ``vee(R - R^T)``."""
     B = 0.5 * (R + np.swapaxes(R, -1, -2)) - c[..., None, None] * np.eye(3)
     B = B / np.maximum(1.0 - c, _SMALL)[..., None, None]
     diag = np.diagonal(B, axis1=-2, axis2=-1)
@@ -119,8 +138,7 @@ def log3(R: ArrayLike) -> FloatArray:
     u = col / np.sqrt(np.maximum(np.take_along_axis(diag, k[..., None], axis=-1), _SMALL))
     sign = np.sign(np.sum(u * vee, axis=-1))
     sign = np.where(sign == 0.0, 1.0, sign)
-    near_pi = (1.0 + c) < 1e-4
-    return np.where(near_pi[..., None], (sign * theta)[..., None] * u, regular)
+    return (sign * theta)[..., None] * u
 
 
 def left_jacobian3(theta_u: ArrayLike) -> FloatArray:
@@ -129,8 +147,7 @@ def left_jacobian3(theta_u: ArrayLike) -> FloatArray:
     It maps a body twist's linear part to the translation of ``exp6`` (see :func:`exp6`).
     """
     w = np.asarray(theta_u, dtype=float)
-    theta = np.linalg.norm(w, axis=-1)
-    _, b, c = _so3_coeffs(theta)
+    _, b, c = _so3_coeffs(_norm3(w))
     K = skew(w)
     return np.eye(3) + b[..., None, None] * K + c[..., None, None] * (K @ K)
 
@@ -149,9 +166,15 @@ def exp6(xi: ArrayLike) -> FloatArray:
         Homogeneous transforms, shape ``(..., 4, 4)``.
     """
     xi = np.asarray(xi, dtype=float)
+    w = xi[..., 3:]
+    a, b, c = _so3_coeffs(_norm3(w))
+    K = skew(w)
+    K2 = K @ K
+    bK = b[..., None, None] * K
     out = np.zeros((*xi.shape[:-1], 4, 4))
-    out[..., :3, :3] = exp3(xi[..., 3:])
-    out[..., :3, 3] = np.einsum("...ij,...j->...i", left_jacobian3(xi[..., 3:]), xi[..., :3])
+    out[..., :3, :3] = a[..., None, None] * K + b[..., None, None] * K2 + _I3
+    V = c[..., None, None] * K2 + bK + _I3
+    out[..., :3, 3:] = V @ xi[..., :3, None]
     out[..., 3, 3] = 1.0
     return out
 
@@ -191,15 +214,19 @@ def pose_to_vector(T: ArrayLike) -> FloatArray:
 def inv_pose(T: ArrayLike) -> FloatArray:
     """Inverse of a rigid transform: ``[[R^T, -R^T t], [0, 1]]``."""
     T = np.asarray(T, dtype=float)
+    out = np.zeros_like(T)
     Rt = np.swapaxes(T[..., :3, :3], -1, -2)
-    return make_pose(Rt, -np.einsum("...ij,...j->...i", Rt, T[..., :3, 3]))
+    out[..., :3, :3] = Rt
+    out[..., :3, 3:] = -(Rt @ T[..., :3, 3:])
+    out[..., 3, 3] = 1.0
+    return out
 
 
 def transform_points(T: ArrayLike, p: ArrayLike) -> FloatArray:
     """Apply ``a_T_b`` to points ``p_b`` of shape ``(..., N, 3)``; returns ``p_a``."""
     T = np.asarray(T, dtype=float)
     p = np.asarray(p, dtype=float)
-    return np.einsum("...ij,...nj->...ni", T[..., :3, :3], p) + T[..., None, :3, 3]
+    return p @ np.swapaxes(T[..., :3, :3], -1, -2) + T[..., None, :3, 3]
 
 
 def rpy_deg_to_matrix(rpy_deg: ArrayLike) -> FloatArray:

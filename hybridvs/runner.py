@@ -95,8 +95,9 @@ class _Recorder:
     rows: dict[str, list[FloatArray]] = field(default_factory=dict)
 
     def add(self, **values: FloatArray) -> None:
+        """Append one row per key (backends return fresh arrays every period, so no copy)."""
         for key, v in values.items():
-            self.rows.setdefault(key, []).append(np.array(v, copy=True))
+            self.rows.setdefault(key, []).append(v)
 
     def stacked(self, key: str) -> FloatArray:
         return np.stack(self.rows[key]) if key in self.rows else np.zeros((0,))
@@ -107,6 +108,27 @@ def stop_satisfied(scenario: Scenario, out: LawOutput, pixel_rms: FloatArray) ->
     if scenario.stop.rule == "error_sumsquare":
         return out.ok & (np.sum(out.error**2, axis=-1) < scenario.stop.threshold)
     return out.ok & (pixel_rms < scenario.stop.threshold)
+
+
+def stop_reasons(
+    scenario: Scenario, out: LawOutput, rms: FloatArray, status: NDArray[np.str_] | None
+) -> tuple[NDArray[np.bool_], NDArray[np.object_]]:
+    """``(stopping (B,), reason (B,))``, first match of: converged, features lost (when the
+    scenario stops on loss), a backend fault, a non-finite command."""
+    conditions = [(stop_satisfied(scenario, out, rms), CONVERGED)]
+    if scenario.stop.on_feature_loss == "stop":
+        conditions.append((~out.ok, FEATURES_LOST))
+    if status is not None:
+        conditions.append((status != "", None))
+    conditions.append((~np.isfinite(out.twist).all(axis=-1), NOT_FINITE))
+    stopping = conditions[0][0].copy()
+    for cond, _ in conditions[1:]:
+        stopping |= cond
+    reason = np.full(len(rms), "", dtype=object)
+    if stopping.any():
+        for cond, label in reversed(conditions):  # the first condition wins
+            reason[cond] = status[cond] if label is None else label
+    return stopping, reason
 
 
 def pixel_rms(uv: FloatArray, goal_uv: FloatArray) -> FloatArray:
@@ -149,18 +171,12 @@ def run_loop(
             w_T_o = obs.true_w_T_c @ obs.true_c_T_o
         out = law.compute(obs.measurement, goal, k * dt)
         rms = pixel_rms(obs.true_uv_px, goal_uv)
-        done = stop_satisfied(scenario, out, rms)
-        reason = np.where(done, CONVERGED, "")
-        if scenario.stop.on_feature_loss == "stop":
-            lost = ~out.ok & (reason == "")
-            reason = np.where(lost, FEATURES_LOST, reason)
-        if obs.status is not None:
-            reason = np.where((reason == "") & (obs.status != ""), obs.status, reason)
-        bad = ~np.all(np.isfinite(out.twist), axis=-1) & (reason == "")
-        reason = np.where(bad, NOT_FINITE, reason)
-        stopping = active & (reason != "")
-        twist = np.where((active & ~stopping)[:, None], out.twist, 0.0)
-        twist = np.where(np.isfinite(twist), twist, 0.0)
+        stopping, reason = stop_reasons(scenario, out, rms, obs.status)
+        stopping &= active
+        if stopping.any() or not active.all():
+            twist = np.where((active & ~stopping)[:, None], out.twist, 0.0)
+        else:
+            twist = out.twist
         rec.add(
             time_s=np.full(B, k * dt),
             w_T_c=obs.true_w_T_c,
@@ -179,7 +195,7 @@ def run_loop(
             law_ok=out.ok,
         )
         for key, v in obs.extras.items():
-            rec.add(**{f"extra:{key}": v})
+            rec.add(**{f"extra:{key}": np.array(v, copy=True)})
         iterations += active
         reasons[stopping] = reason[stopping]
         active &= ~stopping

@@ -106,3 +106,15 @@ def test_batched_interaction_equals_loop():
     L = point_interaction(xy, Z)
     for b in range(len(POSES)):
         np.testing.assert_allclose(L[b], point_interaction(xy[b], Z[b]), atol=0)
+
+
+@pytest.mark.parametrize("angle", [0.0, 1e-7, 9.99e-4, 1.001e-3, 1e-2])
+def test_thetau_interaction_small_angles(angle):
+    """Series and closed form agree across the 1e-3 rad switch and match finite differences."""
+    tu = np.array([0.6, -0.48, 0.64]) * angle
+    cd_T_c = pose_from_vector([0.01, 0.02, -0.03, *tu])
+    c_T_o = inv_pose(cd_T_c) @ CD_T_O
+    num = numeric_jacobian(lambda T: log3((CD_T_O @ inv_pose(T))[:3, :3]), c_T_o)[:, 3:]
+    np.testing.assert_allclose(thetau_interaction(tu), num, atol=1e-6)
+    batch = thetau_interaction(np.stack([tu, tu * 1e3 if angle else tu]))
+    np.testing.assert_allclose(batch[0], thetau_interaction(tu), atol=1e-15)

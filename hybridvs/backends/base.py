@@ -55,7 +55,10 @@ class Backend(Protocol):
     batch_size: int
 
     def observe(self) -> Observation:
-        """Measure the current state (render, detect, estimate)."""
+        """Measure the current state (render, detect, estimate).
+
+        Returns fresh arrays every call: the runner records them without copying.
+        """
         ...
 
     def apply(self, twist: FloatArray, dt: float) -> None:

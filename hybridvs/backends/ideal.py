@@ -77,13 +77,15 @@ class IdealCamera:
             )
             self._last_pose = pose
             depth = transform_points(pose, self.points_o)[..., 2]
+            xy_meas = self.intrinsics.to_normalized(uv_meas)
+        elif measured.all():  # exact and complete: the laws see the true projections
+            uv_meas, xy_meas, pose, depth = uv, xy, c_T_o, Z
         else:
             uv_meas = np.where(measured[..., None], uv, np.nan)
+            xy_meas = np.where(measured[..., None], xy, np.nan)
             pose = np.where(enough[:, None, None], c_T_o, np.nan)
             depth = Z
-        meas = Measurement(
-            xy=self.intrinsics.to_normalized(uv_meas), measured=measured, depth=depth, c_T_o=pose
-        )
+        meas = Measurement(xy=xy_meas, measured=measured, depth=depth, c_T_o=pose)
         return Observation(
             measurement=meas,
             uv_px=uv_meas,

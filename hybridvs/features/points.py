@@ -36,9 +36,17 @@ def point_interaction(xy: ArrayLike, Z: ArrayLike) -> FloatArray:
     xy = np.asarray(xy, dtype=float)
     x = xy[..., 0]
     y = xy[..., 1]
-    iz = 1.0 / np.broadcast_to(np.asarray(Z, dtype=float), x.shape)
-    zero = np.zeros_like(x)
-    Lx = np.stack([-iz, zero, x * iz, x * y, -(1.0 + x * x), y], axis=-1)
-    Ly = np.stack([zero, -iz, y * iz, 1.0 + y * y, -x * y, -x], axis=-1)
-    L = np.stack([Lx, Ly], axis=-2)  # (..., N, 2, 6)
-    return L.reshape(*L.shape[:-3], -1, 6)
+    iz = 1.0 / np.asarray(Z, dtype=float)
+    xy_ = x * y
+    L = np.zeros((*x.shape, 2, 6))  # (..., N, 2, 6)
+    L[..., 0, 0] = -iz
+    L[..., 0, 2] = x * iz
+    L[..., 0, 3] = xy_
+    L[..., 0, 4] = -1.0 - x * x
+    L[..., 0, 5] = y
+    L[..., 1, 1] = -iz
+    L[..., 1, 2] = y * iz
+    L[..., 1, 3] = 1.0 + y * y
+    L[..., 1, 4] = -xy_
+    L[..., 1, 5] = -x
+    return L.reshape(*x.shape[:-1], -1, 6)

@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 from hybridvs.geometry import log3, sinc, skew
 
 FloatArray = NDArray[np.float64]
+_I3 = np.eye(3)
 
 
 def thetau_interaction(theta_u: ArrayLike) -> FloatArray:
@@ -32,11 +33,18 @@ def thetau_interaction(theta_u: ArrayLike) -> FloatArray:
         ``omega = -lambda * theta_u``).
     """
     w = np.asarray(theta_u, dtype=float)
-    theta = np.linalg.norm(w, axis=-1)
-    safe = np.where(theta < 1e-12, 1.0, theta)
-    K = skew(w / safe[..., None])  # [u]x
-    coef = 1.0 - sinc(theta) / sinc(theta / 2.0) ** 2
-    return np.eye(3) + (theta / 2.0)[..., None, None] * K + coef[..., None, None] * (K @ K)
+    t2 = (w * w).sum(axis=-1)
+    theta = np.sqrt(t2)
+    K = skew(w)  # theta [u]x
+    # With K = theta [u]x: L_w = I + K / 2 + d K^2, d = (1 - sinc(t) / sinc^2(t/2)) / t^2,
+    # whose series is 1/12 + t^2/720 (used below 1e-3 rad, where the formula cancels).
+    if theta.min(initial=1.0) > 1e-3:
+        d = (1.0 - sinc(theta) / sinc(0.5 * theta) ** 2) / t2
+    else:
+        ts = np.maximum(theta, 1e-3)
+        d_formula = (1.0 - sinc(ts) / sinc(0.5 * ts) ** 2) / (ts * ts)
+        d = np.where(theta < 1e-3, 1.0 / 12.0 + t2 / 720.0, d_formula)
+    return _I3 + 0.5 * K + d[..., None, None] * (K @ K)
 
 
 def pose_features_cdc(cd_T_c: ArrayLike) -> FloatArray:
@@ -45,12 +53,18 @@ def pose_features_cdc(cd_T_c: ArrayLike) -> FloatArray:
     return np.concatenate([T[..., :3, 3], log3(T[..., :3, :3])], axis=-1)
 
 
-def pose_interaction_cdc(cd_T_c: ArrayLike) -> FloatArray:
-    """``L = [[cd_R_c, 0], [0, L_w]]`` of shape ``(..., 6, 6)`` (paper eq. (17))."""
+def pose_interaction_cdc(cd_T_c: ArrayLike, theta_u: ArrayLike | None = None) -> FloatArray:
+    """``L = [[cd_R_c, 0], [0, L_w]]`` of shape ``(..., 6, 6)`` (paper eq. (17)).
+
+    Args:
+        cd_T_c: Current camera pose in the desired camera frame ``(..., 4, 4)``.
+        theta_u: ``theta_u(cd_R_c)`` if already computed (saves a logarithm).
+    """
     T = np.asarray(cd_T_c, dtype=float)
+    tu = log3(T[..., :3, :3]) if theta_u is None else theta_u
     L = np.zeros((*T.shape[:-2], 6, 6))
     L[..., :3, :3] = T[..., :3, :3]
-    L[..., 3:, 3:] = thetau_interaction(log3(T[..., :3, :3]))
+    L[..., 3:, 3:] = thetau_interaction(tu)
     return L
 
 

@@ -14,12 +14,14 @@ leading batch axis ``B``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
 
 from hybridvs.camera import project
 from hybridvs.config import LawConfig
+from hybridvs.features.points import point_features, point_interaction
 from hybridvs.geometry import inv_pose, transform_points
 from hybridvs.laws.gain import gain_value, saturate
 from hybridvs.laws.linalg import pinv_solve, transpose_solve
@@ -71,6 +73,11 @@ class Goal:
     cd_T_o: FloatArray
     c0_T_cd: FloatArray | None = None
 
+    @cached_property
+    def interaction(self) -> FloatArray:
+        """``L(s*, Z*)`` ``(B, 2N, 6)``, constant over a run (computed once)."""
+        return point_interaction(self.xy, self.depth)
+
     @classmethod
     def from_pose(cls, cd_T_o: FloatArray, points_o: FloatArray) -> Goal:
         """Project the target points ``(N, 3)`` at the desired pose(s) ``(B, 4, 4)``."""
@@ -114,6 +121,37 @@ def nan_to_zero(a: FloatArray) -> FloatArray:
     return np.where(np.isfinite(a), a, 0.0)
 
 
+def image_error_and_jacobian(
+    meas: Measurement, goal: Goal, L: FloatArray | None = None
+) -> tuple[FloatArray, FloatArray]:
+    """``e_i = s - s*`` ``(B, 2N)`` and ``J_i`` ``(B, 2N, 6)`` with unmeasured rows zeroed.
+
+    Args:
+        meas: The measurement; ``J_i = L(s, Z)`` from its points and depths unless given.
+        goal: The desired points.
+        L: An interaction matrix to use instead (e.g. the desired or mean one).
+    """
+    if meas.measured.all():  # fast path: every point measured, nothing to mask
+        e = point_features(meas.xy) - point_features(goal.xy)
+        return e, (point_interaction(meas.xy, meas.depth) if L is None else L)
+    mask = point_mask_rows(meas.measured)
+    xy = nan_to_zero(meas.xy)
+    e = nan_to_zero(point_features(meas.xy) - point_features(goal.xy)) * mask
+    if L is None:
+        depth = np.where(meas.measured, meas.depth, 1.0)
+        L = point_interaction(xy, depth)
+    return e, nan_to_zero(L) * mask[..., None]
+
+
+def zero_where_not(ok: BoolArray, *arrays: FloatArray) -> tuple[FloatArray, ...]:
+    """Zero (and clean of NaN) the batch entries where ``ok`` is false."""
+    if ok.all():
+        return arrays
+    return tuple(
+        np.where(ok.reshape(-1, *([1] * (a.ndim - 1))), nan_to_zero(a), 0.0) for a in arrays
+    )
+
+
 class ServoLaw:
     """Base class: subclasses implement :meth:`error_and_jacobian`.
 
@@ -132,26 +170,33 @@ class ServoLaw:
     def error_and_jacobian(
         self, meas: Measurement, goal: Goal, t: float
     ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, BoolArray]:
-        """Return ``(e, J, row_weights, lambda1, lambda2, ok)``.
+        """Return ``(e, J, row_weights, weights_2d_3d, ok)``.
 
         ``e (B, m)`` and ``J (B, m, 6)`` are finite (masked rows set to zero);
-        ``row_weights (B, m)`` multiplies the rows before solving (1 for unweighted laws).
+        ``row_weights (m,)`` multiplies the rows before solving (``None``: all ones);
+        ``weights_2d_3d = (lambda1, lambda2)`` for the record.
         """
         raise NotImplementedError  # abstract
 
     def compute(self, meas: Measurement, goal: Goal, t: float = 0.0) -> LawOutput:
         """Evaluate the law at time ``t`` (s)."""
-        e, J, w, lam1, lam2, ok = self.error_and_jacobian(meas, goal, t)
+        e, J, w, (lam1, lam2), ok = self.error_and_jacobian(meas, goal, t)
         lam = gain_value(self.cfg.gain, e) * self.gain_factor
         v = self.solve(J, e, w)
-        v = saturate(-lam[:, None] * v, self.cfg.saturation)
-        v = np.where(ok[:, None] & np.all(np.isfinite(v), axis=-1, keepdims=True), v, 0.0)
-        return LawOutput(twist=v, error=e, gain=lam, lambda1=lam1, lambda2=lam2, ok=ok)
+        v *= -lam[:, None]
+        v = saturate(v, self.cfg.saturation)
+        if not (ok.all() and np.isfinite(v).all()):
+            v = np.where(ok[:, None] & np.all(np.isfinite(v), axis=-1, keepdims=True), v, 0.0)
+        B = len(e)
+        return LawOutput(twist=v, error=e, gain=lam, lambda1=np.full(B, lam1),
+                         lambda2=np.full(B, lam2), ok=ok)
 
-    def solve(self, J: FloatArray, e: FloatArray, w: FloatArray) -> FloatArray:
+    def solve(self, J: FloatArray, e: FloatArray, w: FloatArray | None) -> FloatArray:
         """``J^+ e`` or ``J^T e`` with row weights ``w`` (applied to ``e`` only for the
         transpose, and as ``sqrt(w)`` on both ``J`` and ``e`` for the pseudo-inverse)."""
         if self.solver == "transpose":
-            return transpose_solve(J, w * e)
-        sw = np.sqrt(w)
-        return pinv_solve(sw[..., None] * J, sw * e, self.cfg.pinv.threshold, self.cfg.pinv.damping)
+            return transpose_solve(J, e if w is None else w * e)
+        if w is not None:
+            sw = np.sqrt(w)
+            J, e = sw[:, None] * J, sw * e
+        return pinv_solve(J, e, self.cfg.pinv.threshold, self.cfg.pinv.damping)

@@ -21,15 +21,14 @@ from __future__ import annotations
 import numpy as np
 
 from hybridvs.config import LawConfig, WeightsConfig
-from hybridvs.features.points import point_features, point_interaction
 from hybridvs.features.pose import pose_features_cdc, pose_interaction_cdc
 from hybridvs.laws.base import (
     Goal,
     Measurement,
     ServoLaw,
     current_to_desired,
-    nan_to_zero,
-    point_mask_rows,
+    image_error_and_jacobian,
+    zero_where_not,
 )
 from hybridvs.laws.linalg import pinv_solve
 
@@ -64,33 +63,28 @@ class Hybrid(ServoLaw):
         """Model-based pose part: ``(e_p (B, 6), J_p (B, 6, 6), J_p* (B, 6, 6))``."""
         cdc = current_to_desired(meas, goal)
         eye = np.broadcast_to(np.eye(6), (len(cdc), 6, 6))
-        return pose_features_cdc(cdc), pose_interaction_cdc(cdc), eye
+        s = pose_features_cdc(cdc)
+        return s, pose_interaction_cdc(cdc, s[..., 3:]), eye
 
     def error_and_jacobian(self, meas: Measurement, goal: Goal, t: float):
         ok = meas.has_pose
-        mask = point_mask_rows(meas.measured)
-        e_i = nan_to_zero(point_features(meas.xy) - point_features(goal.xy)) * mask
-        J_i = nan_to_zero(point_interaction(nan_to_zero(meas.xy), meas.depth)) * mask[..., None]
+        e_i, J_i = image_error_and_jacobian(meas, goal)
         e_p, J_p, J_p_star = self.pose_error_and_jacobians(meas, goal)
         e = np.concatenate([e_i, e_p], axis=-1)
         J = np.concatenate([J_i, J_p], axis=-2)
         if self.use_mean:
-            J_star = np.concatenate(
-                [point_interaction(goal.xy, goal.depth) * mask[..., None], J_p_star], axis=-2
-            )
-            J = 0.5 * (J + J_star)
-        e = np.where(ok[:, None], nan_to_zero(e), 0.0)
-        J = np.where(ok[:, None, None], nan_to_zero(J), 0.0)
+            _, J_i_star = image_error_and_jacobian(meas, goal, goal.interaction)
+            J = 0.5 * (J + np.concatenate([J_i_star, J_p_star], axis=-2))
+        e, J = zero_where_not(ok, e, J)
         lam1, lam2 = hybrid_weights(self.cfg.hybrid.weights, t)
-        n_img = e_i.shape[-1]
-        w = np.empty(e.shape[-1])
-        w[:n_img] = lam1
-        w[n_img:] = lam2
-        B = len(e)
-        return e, J, np.broadcast_to(w, e.shape), np.full(B, lam1), np.full(B, lam2), ok
+        w = None
+        if lam1 != 1.0 or lam2 != 1.0:
+            w = np.full(e.shape[-1], lam2)
+            w[: e_i.shape[-1]] = lam1
+        return e, J, w, (lam1, lam2), ok
 
-    def solve(self, J: np.ndarray, e: np.ndarray, w: np.ndarray) -> np.ndarray:
-        if self.solver == "pinv" and self.cfg.hybrid.weighting == "error":
+    def solve(self, J: np.ndarray, e: np.ndarray, w: np.ndarray | None) -> np.ndarray:
+        if self.solver == "pinv" and self.cfg.hybrid.weighting == "error" and w is not None:
             return pinv_solve(J, w * e, self.cfg.pinv.threshold, self.cfg.pinv.damping)
         return super().solve(J, e, w)
 

@@ -14,8 +14,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from hybridvs.features.points import point_features, point_interaction
-from hybridvs.laws.base import Goal, Measurement, ServoLaw, nan_to_zero, point_mask_rows
+from hybridvs.features.points import point_interaction
+from hybridvs.laws.base import (
+    Goal,
+    Measurement,
+    ServoLaw,
+    image_error_and_jacobian,
+    nan_to_zero,
+)
 
 MIN_POINTS = 3  # 2N >= 6 rows for a full-rank interaction matrix
 
@@ -33,16 +39,14 @@ class IBVS(ServoLaw):
         return meas.depth
 
     def error_and_jacobian(self, meas: Measurement, goal: Goal, t: float):
-        mask = point_mask_rows(meas.measured)
-        e = nan_to_zero(point_features(meas.xy) - point_features(goal.xy)) * mask
         mode = self.cfg.ibvs.interaction
+        L = None
         if mode == "desired":
-            L = point_interaction(goal.xy, goal.depth)
-        else:
+            L = goal.interaction
+        elif mode == "mean" or self.cfg.ibvs.depth != "true":
             L = point_interaction(nan_to_zero(meas.xy), self.current_depth(meas, goal))
             if mode == "mean":
-                L = 0.5 * (L + point_interaction(goal.xy, goal.depth))
-        J = nan_to_zero(L) * mask[..., None]
-        ones = np.ones(len(e))
+                L = 0.5 * (L + goal.interaction)
+        e, J = image_error_and_jacobian(meas, goal, L)
         ok = meas.measured.sum(axis=-1) >= MIN_POINTS
-        return e, J, np.ones_like(e), ones, ones, ok
+        return e, J, None, (1.0, 1.0), ok

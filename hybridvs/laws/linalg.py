@@ -27,13 +27,13 @@ def pinv_solve(
         ``(..., n)``.
     """
     U, s, Vt = np.linalg.svd(J, full_matrices=False)
-    keep = s > threshold * s[..., :1]
-    safe = np.where(keep, s, 1.0)
-    g = np.where(keep, safe / (safe * safe + damping * damping), 0.0)
-    Ute = np.einsum("...mk,...m->...k", U, e)
-    return np.einsum("...kn,...k->...n", Vt, g * Ute)
+    drop = s <= threshold * s[..., :1]
+    safe = s + drop  # dropped values become s + 1 > 0, then zeroed by ~drop
+    g = ~drop * (safe / (safe * safe + damping * damping))
+    Ute = (e[..., None, :] @ U)[..., 0, :]
+    return (Vt.swapaxes(-1, -2) @ (g * Ute)[..., None])[..., 0]
 
 
 def transpose_solve(J: FloatArray, e: FloatArray) -> FloatArray:
     """``J^T e``, batched: ``(..., m, n), (..., m) -> (..., n)``."""
-    return np.einsum("...mn,...m->...n", J, e)
+    return (e[..., None, :] @ J)[..., 0, :]

@@ -21,7 +21,7 @@ from hybridvs.features.pose import (
     translation_cto_interaction,
 )
 from hybridvs.geometry import log3
-from hybridvs.laws.base import Goal, Measurement, ServoLaw, current_to_desired, nan_to_zero
+from hybridvs.laws.base import Goal, Measurement, ServoLaw, current_to_desired, zero_where_not
 
 MIN_POINTS = 4  # pose estimation
 
@@ -34,7 +34,7 @@ class PBVS(ServoLaw):
         cdc = current_to_desired(meas, goal)
         if self.cfg.pbvs.translation == "cd_t_c":
             e = pose_features_cdc(cdc)
-            J = pose_interaction_cdc(cdc)
+            J = pose_interaction_cdc(cdc, e[..., 3:])
         else:
             tu = log3(cdc[..., :3, :3])
             c_t_o = meas.c_T_o[..., :3, 3]
@@ -42,7 +42,5 @@ class PBVS(ServoLaw):
             J = np.zeros((*e.shape[:-1], 6, 6))
             J[..., :3, :] = translation_cto_interaction(c_t_o)
             J[..., 3:, 3:] = thetau_interaction(tu)
-        e = np.where(ok[:, None], nan_to_zero(e), 0.0)
-        J = np.where(ok[:, None, None], nan_to_zero(J), 0.0)
-        ones = np.ones(len(e))
-        return e, J, np.ones_like(e), ones, ones, ok
+        e, J = zero_where_not(ok, e, J)
+        return e, J, None, (1.0, 1.0), ok

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from hybridvs.features.twohalfd import twohalfd_features, twohalfd_interaction
-from hybridvs.laws.base import Goal, Measurement, ServoLaw, current_to_desired, nan_to_zero
+from hybridvs.laws.base import Goal, Measurement, ServoLaw, current_to_desired, zero_where_not
 
 MIN_POINTS = 4
 
@@ -26,8 +26,6 @@ class TwoHalfD(ServoLaw):
         s = twohalfd_features(meas.xy[:, k], meas.depth[:, k], goal.depth[:, k], cdR)
         s_star = np.zeros_like(s)
         s_star[:, :2] = goal.xy[:, k]
-        e = np.where(ok[:, None], nan_to_zero(s - s_star), 0.0)
         J = twohalfd_interaction(meas.xy[:, k], meas.depth[:, k], cdR)
-        J = np.where(ok[:, None, None], nan_to_zero(J), 0.0)
-        ones = np.ones(len(e))
-        return e, J, np.ones_like(e), ones, ones, ok
+        e, J = zero_where_not(ok, s - s_star, J)
+        return e, J, None, (1.0, 1.0), ok

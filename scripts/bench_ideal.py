@@ -1,0 +1,65 @@
+"""Ideal-camera throughput: one task's loop, and a batched sweep of many random tasks per law.
+
+Usage: python scripts/bench_ideal.py [--tasks 1000] [--repeats 5]
+
+Prints per-iteration cost of the single-task loop (median over repeats) for every law, and the
+wall time of a sweep of N random tasks x every law (each law's tasks run as one batch).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+from hybridvs.config import load_scenario
+from hybridvs.laws import registry
+from hybridvs.runner import run_scenario, run_scenarios
+from hybridvs.tasks import random_scenarios
+
+SCENARIO = "scenarios/paper_general.toml"
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--tasks", type=int, default=1000)
+    p.add_argument("--repeats", type=int, default=5)
+    args = p.parse_args()
+    print("single task, paper_general.toml, fixed 200 iterations (no early stop):")
+    for law in registry.names():
+        sc = load_scenario(
+            SCENARIO, (f'law.name="{law}"', "max_iterations=200", "stop.threshold=1e-12")
+        )
+        times = []
+        for _ in range(args.repeats):
+            res = run_scenario(sc)
+            times.append(res.wall_time_s / int(res.iterations[0]))
+        print(
+            f"  {law:5s} median {1e6 * statistics.median(times):7.1f} us/iteration "
+            f"({1 / statistics.median(times):8.0f} it/s)"
+        )
+    base = load_scenario(SCENARIO)
+    tasks = random_scenarios(base, args.tasks, seed=1)
+    total_iters = 0
+    converged = 0
+    start = time.perf_counter()
+    for law in registry.names():
+        t0 = time.perf_counter()
+        res = run_scenarios([s.with_law(law) for s in tasks])
+        total_iters += int(res.iterations.sum())
+        converged += int(res.converged.sum())
+        print(
+            f"  sweep {law:5s}: {args.tasks} tasks in {time.perf_counter() - t0:6.2f} s, "
+            f"{res.converged.mean():.1%} converged, {int(res.iterations.sum())} iterations"
+        )
+    wall = time.perf_counter() - start
+    n_runs = args.tasks * len(registry.names())
+    print(
+        f"sweep: {n_runs} runs ({args.tasks} tasks x {len(registry.names())} laws) in "
+        f"{wall:.1f} s = {n_runs / wall:.0f} runs/s, {total_iters / wall:.0f} task-iterations/s; "
+        f"{converged}/{n_runs} converged"
+    )
+
+
+if __name__ == "__main__":
+    main()
