@@ -239,10 +239,27 @@ def test_view_run(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     with pytest.raises(HybridVSError, match="does not exist"):
         view_run(tmp_path / "missing")
     (tmp_path / RECORDING_NAME).write_bytes(b"")
+    monkeypatch.setattr(rerun_log.sys, "platform", "linux")
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    with pytest.raises(HybridVSError, match="no display"):
+        view_run(tmp_path)
+    monkeypatch.setenv("DISPLAY", ":0")
     monkeypatch.setattr(rerun_log, "rerun_executable", lambda: "echo")
     proc = view_run(tmp_path, wait=True)
     assert proc.args == ["echo", str(tmp_path / RECORDING_NAME)]
     assert proc.returncode == 0
+
+
+def test_spawn_without_display_is_a_clear_error(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(rerun_log.sys, "platform", "linux")
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    with pytest.raises(HybridVSError, match="needs a display"):
+        make_logger(small_scenario(), "spawn", tmp_path / "run")
+    assert list(tmp_path.iterdir()) == []
 
 
 def png_stats(path: Path) -> tuple[float, float]:

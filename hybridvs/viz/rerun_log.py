@@ -71,6 +71,9 @@ MARKER_PX = 8.0
 #: URDF of the arm, relative to example-robot-data's model path.
 UR5_URDF = "ur_description/urdf/ur5_robot.urdf"
 
+#: Longest wait for a live viewer to take the last messages at the end (s).
+FLUSH_TIMEOUT_S = 5.0
+
 TWIST_NAMES = ("vx", "vy", "vz", "wx", "wy", "wz")
 
 #: Per-feature colours (matplotlib's tab10), RGB.
@@ -268,7 +271,17 @@ class RerunLogger:
                 self.recording_path = out.parent / f".{out.name}.{RECORDING_NAME}.part"
                 self.rec.save(self.recording_path, default_blueprint=blueprint)
             elif mode == "spawn":
-                self.rec.spawn(default_blueprint=blueprint)
+                if not has_display():
+                    raise HybridVSError(
+                        "--viewer spawn needs a display (DISPLAY or WAYLAND_DISPLAY is unset); "
+                        "use --viewer serve (web viewer) or --viewer save and `hybridvs view`"
+                    )
+                # The viewer shipped with rerun-sdk, found even when the venv is not activated.
+                rr.spawn(
+                    recording=self.rec,
+                    executable_path=rerun_executable(),
+                    default_blueprint=blueprint,
+                )
             else:
                 url = self.rec.serve_grpc(grpc_port=grpc_port, default_blueprint=blueprint)
                 port = 9090 if web_port is None else web_port
@@ -520,10 +533,18 @@ class RerunLogger:
             pass
 
     def _finish(self) -> None:
-        if not self._closed:
-            self.rec.flush()
+        """Flush and disconnect. A viewer that went away (spawn/serve) is reported, not raised:
+        the run's own outputs matter more than the live view."""
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            self.rec.flush(timeout_sec=FLUSH_TIMEOUT_S if self.mode != "save" else 1e38)
             self.rec.disconnect()
-            self._closed = True
+        except Exception as err:  # rerun raises RuntimeError for an unreachable viewer
+            if self.mode == "save":
+                raise HybridVSError(f"cannot write the rerun recording: {err}") from None
+            print(f"hybridvs: rerun viewer not reachable ({err})", file=sys.stderr)
 
     def close(self) -> None:
         """Flush and close the sink; a ``"save"`` recording never moved into a run directory
@@ -562,6 +583,11 @@ def view_run(run_dir: Path | str, *, wait: bool = False) -> subprocess.Popen[byt
             f"no {RECORDING_NAME} in {str(path)!r}; record one with "
             "`hybridvs run SCENARIO --viewer save`"
         )
+    if not has_display():
+        raise HybridVSError(
+            f"no display to open the viewer on; copy {str(rrd)!r} to a machine with one and run "
+            f"`rerun {rrd.name}`, or open it in the web viewer (`rerun --web-viewer {rrd.name}`)"
+        )
     exe = rerun_executable()
     try:
         proc = subprocess.Popen([exe, str(rrd)])
@@ -570,6 +596,14 @@ def view_run(run_dir: Path | str, *, wait: bool = False) -> subprocess.Popen[byt
     if wait:
         proc.wait()
     return proc
+
+
+def has_display() -> bool:
+    """Whether a native viewer window can open (always on macOS/Windows; X11 or Wayland on
+    Linux)."""
+    if not sys.platform.startswith("linux"):
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
 def rerun_executable() -> str:
