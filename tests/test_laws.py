@@ -32,13 +32,22 @@ CASES = [
     ("pmjc", {}),
 ]
 
-TABLE = {"interaction": "ibvs", "depth": "ibvs", "translation": "pbvs",
-         "reference_point": "twohalfd", "tmjc_gain": "hybrid"}
+TABLE = {
+    "interaction": "ibvs",
+    "depth": "ibvs",
+    "translation": "pbvs",
+    "reference_point": "twohalfd",
+    "tmjc_gain": "hybrid",
+}
 
 
 def overrides(law, opts, n_iter, gain=0.5):
-    out = [f'law.name="{law}"', f"max_iterations={n_iter}", "stop.threshold=1e-12",
-           f"law.gain.value={gain}"]
+    out = [
+        f'law.name="{law}"',
+        f"max_iterations={n_iter}",
+        "stop.threshold=1e-12",
+        f"law.gain.value={gain}",
+    ]
     for k, v in opts.items():
         out.append(f"law.{TABLE[k]}.{k}={v!r}".replace("'", '"'))
     return tuple(out)
@@ -53,8 +62,16 @@ def test_matches_visp_reference(law, opts, path):
     sc = load_scenario(path, overrides(law, opts, n, gain))
     res = run_scenario(sc)
     assert res.iterations[0] == n
-    tw, poses = ref.run(law, opts, sc.task.initial.matrix(), sc.task.desired.matrix(),
-                        sc.target.array(), gain, sc.dt_s, n)
+    tw, poses = ref.run(
+        law,
+        opts,
+        sc.task.initial.matrix(),
+        sc.task.desired.matrix(),
+        sc.target.array(),
+        gain,
+        sc.dt_s,
+        n,
+    )
     np.testing.assert_allclose(res.twist[:, 0], tw, atol=1e-10, rtol=1e-8)
     np.testing.assert_allclose(res.w_T_c[:, 0], poses, atol=1e-10)
 
@@ -87,15 +104,19 @@ def test_pbvs_cdtc_camera_path_is_straight():
     s = summary(run_scenario(load_scenario(GENERAL, ('law.name="pbvs"',))))
     assert s["max_path_deviation_m"] < 0.01 * s["path_length_m"]
     assert s["path_length_ratio"] == pytest.approx(1.0, abs=1e-3)
-    fine = summary(run_scenario(load_scenario(GENERAL, ('law.name="pbvs"', "dt_s=0.004",
-                                                         "max_iterations=20000"))))
+    fine = summary(
+        run_scenario(
+            load_scenario(GENERAL, ('law.name="pbvs"', "dt_s=0.004", "max_iterations=20000"))
+        )
+    )
     assert fine["max_path_deviation_m"] < 0.15 * s["max_path_deviation_m"]
 
 
 def test_tmjc_paper_gain_is_four_times_mean():
     base = load_scenario(GENERAL, ('law.name="tmjc"', "max_iterations=1"))
-    paper = load_scenario(GENERAL, ('law.name="tmjc"', "max_iterations=1",
-                                    'law.hybrid.tmjc_gain="paper"'))
+    paper = load_scenario(
+        GENERAL, ('law.name="tmjc"', "max_iterations=1", 'law.hybrid.tmjc_gain="paper"')
+    )
     v1 = run_scenario(base).twist[0, 0]
     v4 = run_scenario(paper).twist[0, 0]
     np.testing.assert_allclose(v4, 4 * v1, rtol=1e-12)
@@ -135,7 +156,9 @@ def test_weight_modes():
     from hybridvs.config import WeightsConfig
 
     assert hybrid_weights(WeightsConfig(mode="importance", omega_2d=1, omega_3d=3), 0.0) == (
-        0.25, 0.75)
+        0.25,
+        0.75,
+    )
     w0 = hybrid_weights(WeightsConfig(mode="schedule", tau_s=1.0, min_weight=0.1), 0.0)
     w_end = hybrid_weights(WeightsConfig(mode="schedule", tau_s=1.0, min_weight=0.1), 50.0)
     assert w0[1] == pytest.approx(0.9) and w_end[0] == pytest.approx(0.9)
@@ -143,8 +166,10 @@ def test_weight_modes():
 
 @pytest.mark.parametrize("mode", ["importance", "schedule"])
 def test_weighted_hybrid_converges(mode):
-    sc = load_scenario(GENERAL, ('law.name="jpc"', f'law.hybrid.weights.mode="{mode}"',
-                                 "law.hybrid.weights.omega_2d=3.0"))
+    sc = load_scenario(
+        GENERAL,
+        ('law.name="jpc"', f'law.hybrid.weights.mode="{mode}"', "law.hybrid.weights.omega_2d=3.0"),
+    )
     res = run_scenario(sc)
     s = summary(res)
     assert s["converged"]
@@ -162,7 +187,34 @@ def test_law_reports_missing_features():
 
     P = np.array(load_scenario(ROTATION).target.points_m)
     goal = Goal.from_pose(pose_from_vector([0, 0, 0.6, 0, 0, 0])[None], P)
-    meas = Measurement(xy=goal.xy.copy(), measured=np.ones((1, 6), bool), depth=goal.depth,
-                       c_T_o=np.full((1, 4, 4), np.nan))
+    meas = Measurement(
+        xy=goal.xy.copy(),
+        measured=np.ones((1, 6), bool),
+        depth=goal.depth,
+        c_T_o=np.full((1, 4, 4), np.nan),
+    )
     out = law.compute(meas, goal)
     assert not out.ok[0] and np.all(out.twist == 0)
+
+
+@pytest.mark.parametrize("law", ["ibvs", "pbvs", "jpc"])
+def test_features_lost_stops_the_run(law):
+    """Points outside the image are not measured with clip_to_image; when the law lacks what
+    it needs the run stops with "features lost", and never moves on NaN."""
+    over = (f'law.name="{law}"', "ideal.clip_to_image=true",
+            "task.initial.translation_m=[0.33, 0.0, 0.6]", "max_iterations=50")
+    res = run_scenario(load_scenario(ROTATION, over))
+    assert res.stop_reason[0] == "features lost"
+    assert res.iterations[0] == 1
+    assert np.all(res.twist == 0)
+    cont = run_scenario(load_scenario(ROTATION, (*over, 'stop.on_feature_loss="continue"')))
+    assert cont.stop_reason[0] == "max iterations"
+    assert np.all(np.isfinite(cont.twist))
+
+
+def test_partial_visibility_runs_on_what_it_has():
+    """PBVS keeps servoing with 4 of 6 points measured (PnP on the visible ones)."""
+    res = run_scenario(load_scenario(GENERAL, ('law.name="pbvs"', "ideal.clip_to_image=true")))
+    s = summary(res)
+    assert s["converged"] and s["features_lost"] >= 1
+    assert res.measured[:, 0].sum(axis=-1).min() < 6
