@@ -58,7 +58,7 @@ class ModelFreeConfig:
     odometry_angular_bias_rad_s: Vec3 = (0.0, 0.0, 0.0)
     depth_prior_m: float | None = None
     scale_prior_rel_error: float = 0.0
-    depth_prior_rel_std: float = 0.2
+    depth_prior_rel_std: float = 0.05
     process_linear_std_m_s: float = 0.002
     process_angular_std_rad_s: float = 0.002
     pixel_std_px: float | None = None
