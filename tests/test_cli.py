@@ -12,9 +12,19 @@ from hybridvs.cli import main
 from hybridvs.config import load_scenario
 
 SUMMARY_KEYS = {
-    "converged", "stop_reason", "iterations", "final_pixel_rms", "final_translation_error_m",
-    "final_rotation_error_deg", "camera_retreat_m", "path_length_ratio", "max_path_deviation_m",
-    "min_border_margin_px", "features_lost", "max_feature_excursion_px", "wall_time_s",
+    "converged",
+    "stop_reason",
+    "iterations",
+    "final_pixel_rms",
+    "final_translation_error_m",
+    "final_rotation_error_deg",
+    "camera_retreat_m",
+    "path_length_ratio",
+    "max_path_deviation_m",
+    "min_border_margin_px",
+    "features_lost",
+    "max_feature_excursion_px",
+    "wall_time_s",
     "iterations_per_second",
 }
 ROTATION = "scenarios/paper_rotation.toml"
@@ -37,8 +47,15 @@ def test_run_writes_outputs(tmp_path):
 
 
 def test_same_seed_same_run(tmp_path):
-    args = ["run", ROTATION, "--quiet", "--set", "noise.pixel_std_px=0.5",
-            "--set", "max_iterations=40"]
+    args = [
+        "run",
+        ROTATION,
+        "--quiet",
+        "--set",
+        "noise.pixel_std_px=0.5",
+        "--set",
+        "max_iterations=40",
+    ]
     for name in ("a", "b"):
         assert main([*args, "--out", str(tmp_path / name)]) == 0
     c = [*args, "--set", "seed=7", "--out", str(tmp_path / "c")]
@@ -60,27 +77,53 @@ def test_default_out_dir_never_overwrites(tmp_path, monkeypatch):
 def test_laws_lists_registry(capsys):
     assert main(["laws"]) == 0
     text = capsys.readouterr().out
-    for name in ("ibvs", "pbvs", "2.5d", "jtc", "jpc", "tmjc", "pmjc", "law.ibvs.interaction",
-                 "law.hybrid.weights.mode", "law.hybrid.tmjc_gain"):
+    for name in (
+        "ibvs",
+        "pbvs",
+        "2.5d",
+        "jtc",
+        "jpc",
+        "tmjc",
+        "pmjc",
+        "law.ibvs.interaction",
+        "law.hybrid.weights.mode",
+        "law.hybrid.tmjc_gain",
+    ):
         assert name in text
 
 
 BAD = [
     # (what, extra args or file text, expected words in the one-line error)
-    ("misspelt field", ["--set", "law.gian.value=1"], "law.gian: unknown field; did you mean 'gain'"),
+    (
+        "misspelt field",
+        ["--set", "law.gian.value=1"],
+        "law.gian: unknown field; did you mean 'gain'",
+    ),
     ("wrong type", ["--set", 'dt_s="fast"'], "dt_s: must be a number"),
     ("non-positive dt", ["--set", "dt_s=0"], "dt_s: must be > 0"),
     ("non-positive focal", ["--set", "camera.focal_length_px=-5"], "camera.focal_length_px"),
     ("unknown law", ["--law", "ibvz"], "unknown law 'ibvz'"),
     ("bad literal", ["--set", 'law.ibvs.interaction="avg"'], "law.ibvs.interaction: must be one"),
-    ("point behind camera", ["--set", "task.initial.translation_m=[0, 0, -0.5]"],
-     "task.initial: target point"),
-    ("two rotations", ["--set", "task.initial.rpy_deg=[0, 0, 45]"],
-     "give one rotation, not both theta_u_rad and rpy_deg"),
-    ("too few points", ["--law", "pbvs", "--set", "target.points_m=[[0,0,0],[0.1,0,0],[0,0.1,0]]"],
-     "needs at least 4 points"),
-    ("reference point out of range", ["--law", "2.5d", "--set", "law.twohalfd.reference_point=9"],
-     "law.twohalfd.reference_point"),
+    (
+        "point behind camera",
+        ["--set", "task.initial.translation_m=[0, 0, -0.5]"],
+        "task.initial: target point",
+    ),
+    (
+        "two rotations",
+        ["--set", "task.initial.rpy_deg=[0, 0, 45]"],
+        "give one rotation, not both theta_u_rad and rpy_deg",
+    ),
+    (
+        "too few points",
+        ["--law", "pbvs", "--set", "target.points_m=[[0,0,0],[0.1,0,0],[0,0.1,0]]"],
+        "needs at least 4 points",
+    ),
+    (
+        "reference point out of range",
+        ["--law", "2.5d", "--set", "law.twohalfd.reference_point=9"],
+        "law.twohalfd.reference_point",
+    ),
     ("unknown backend", ["--set", 'backend="gazebo"'], "backend: must be one of"),
 ]
 
@@ -99,9 +142,14 @@ def test_bad_input_is_one_line_exit_2_nothing_written(tmp_path, capsys, what, ex
 
 
 def test_non_rotation_matrix(tmp_path, capsys):
-    text = Path(ROTATION).read_text().replace(
-        "theta_u_rad = [0.0, 0.0, 0.7853981633974483]",
-        "rotation_matrix = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 2.0]]")
+    text = (
+        Path(ROTATION)
+        .read_text()
+        .replace(
+            "theta_u_rad = [0.0, 0.0, 0.7853981633974483]",
+            "rotation_matrix = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 2.0]]",
+        )
+    )
     bad = tmp_path / "bad.toml"
     bad.write_text(text)
     assert main(["run", str(bad), "--out", str(tmp_path / "o")]) == 2
@@ -130,8 +178,11 @@ def test_existing_out_dir_is_kept(tmp_path, capsys):
 
 
 def test_console_script_exit_status(tmp_path):
-    proc = subprocess.run([sys.executable, "-m", "hybridvs.cli", "run", ROTATION, "--law", "nope"],
-                          capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "hybridvs.cli", "run", ROTATION, "--law", "nope"],
+        capture_output=True,
+        text=True,
+    )
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1
 

@@ -58,8 +58,9 @@ def test_pose_vector_round_trip():
 def test_rpy_matches_pinocchio():
     rpy = RNG.uniform(-170, 170, size=(50, 3))
     for a in rpy:
-        np.testing.assert_allclose(g.rpy_deg_to_matrix(a), pin.rpy.rpyToMatrix(np.deg2rad(a)),
-                                   atol=1e-12)
+        np.testing.assert_allclose(
+            g.rpy_deg_to_matrix(a), pin.rpy.rpyToMatrix(np.deg2rad(a)), atol=1e-12
+        )
 
 
 def test_check_rotation_rejects_non_rotations():

@@ -201,8 +201,12 @@ def test_law_reports_missing_features():
 def test_features_lost_stops_the_run(law):
     """Points outside the image are not measured with clip_to_image; when the law lacks what
     it needs the run stops with "features lost", and never moves on NaN."""
-    over = (f'law.name="{law}"', "ideal.clip_to_image=true",
-            "task.initial.translation_m=[0.33, 0.0, 0.6]", "max_iterations=50")
+    over = (
+        f'law.name="{law}"',
+        "ideal.clip_to_image=true",
+        "task.initial.translation_m=[0.33, 0.0, 0.6]",
+        "max_iterations=50",
+    )
     res = run_scenario(load_scenario(ROTATION, over))
     assert res.stop_reason[0] == "features lost"
     assert res.iterations[0] == 1
