@@ -146,8 +146,8 @@ def _apply_intrinsics(cam: mujoco.MjsCamera, intr: Intrinsics) -> None:
     A centred principal point ``((w - 1) / 2, (h - 1) / 2)`` with square pixels is MuJoCo's
     ``fovy = 2 atan(h / (2 f))``. Otherwise the camera's ``resolution``, ``sensor_size``
     (= resolution, one length unit per pixel), ``focal_pixel`` and ``principal_pixel`` are set;
-    MuJoCo measures the principal point as an offset from the image centre, ``+x`` right and
-    ``+y`` up, i.e. ``(cx - (w - 1) / 2, (h - 1) / 2 - cy)``
+    MuJoCo measures the principal point as an offset of the image centre from it, in the
+    camera's x (right) and y (up) axes: ``((w - 1) / 2 - cx, (h - 1) / 2 - cy)``
     (``tests/test_sim_camera.py`` renders known points to check both conventions).
     """
     centred = (
@@ -159,7 +159,7 @@ def _apply_intrinsics(cam: mujoco.MjsCamera, intr: Intrinsics) -> None:
     cam.resolution = (intr.width, intr.height)
     cam.sensor_size = (float(intr.width), float(intr.height))
     cam.focal_pixel = (intr.fx, intr.fy)
-    cam.principal_pixel = (intr.cx - (intr.width - 1) / 2, (intr.height - 1) / 2 - intr.cy)
+    cam.principal_pixel = ((intr.width - 1) / 2 - intr.cx, (intr.height - 1) / 2 - intr.cy)
 
 
 def _add_markers(
