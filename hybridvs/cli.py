@@ -70,6 +70,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     from hybridvs.metrics import summary
     from hybridvs.outputs import available_dir, check_out_dir, write_run
     from hybridvs.runner import run_scenario
+    from hybridvs.viz.callbacks import chain_callbacks
+    from hybridvs.viz.progress import Progress
+    from hybridvs.viz.rerun_log import make_logger
 
     scenario = resolve_scenario(args)
     if args.out is not None:
@@ -77,9 +80,28 @@ def cmd_run(args: argparse.Namespace) -> int:
         check_out_dir(out)
     else:
         out = available_dir(Path("runs"), f"{scenario.name}-{scenario.law.name}-{scenario.backend}")
-    result = run_scenario(scenario)
-    summ = summary(result)
-    write_run(out, scenario, result, summ)
+    logger = make_logger(scenario, args.viewer, out)
+    bar = None if args.quiet else Progress(scenario.max_iterations, scenario.name)
+    try:
+        result = run_scenario(
+            scenario, chain_callbacks(logger and logger.on_iteration, bar and bar.on_iteration)
+        )
+        if bar is not None:
+            bar.close()
+        summ = summary(result)
+        writers = [] if logger is None else [logger.write_into]
+        if not args.no_figures:
+            from hybridvs.viz.figures import write_figures
+
+            writers.append(lambda d: write_figures(result, scenario, d))
+        write_run(out, scenario, result, summ, extra_writers=tuple(writers))
+        if logger is not None and args.viewer == "serve":
+            logger.keep_serving()  # the logger printed its address; blocks until Ctrl-C
+    finally:
+        if bar is not None:
+            bar.close()
+        if logger is not None:
+            logger.close()
     if not args.quiet:
         print(
             f"{scenario.name} [{scenario.law.name}, {scenario.backend}]: {summ['stop_reason']} "
@@ -89,6 +111,14 @@ def cmd_run(args: argparse.Namespace) -> int:
             f"{1000 * summ['camera_retreat_m']:.3g} mm"
         )
         print(f"outputs: {out}")
+    return 0
+
+
+def cmd_view(args: argparse.Namespace) -> int:
+    """``hybridvs view RUN_DIR``: open ``RUN_DIR/recording.rrd`` in the native viewer."""
+    from hybridvs.viz.rerun_log import view_run
+
+    view_run(args.run_dir, wait=True)
     return 0
 
 
@@ -112,8 +142,19 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="KEY.PATH=VALUE",
         help="override a scenario field, value in TOML syntax (repeatable)",
     )
+    run.add_argument(
+        "--viewer",
+        choices=["save", "spawn", "serve", "none"],
+        default="save",
+        help="rerun sink: save recording.rrd in the run directory (default), spawn the native "
+        "viewer, serve the web viewer on localhost, or none",
+    )
+    run.add_argument("--no-figures", action="store_true", help="do not write the PNG figures")
     run.add_argument("--quiet", action="store_true", help="print nothing on success")
     run.set_defaults(func=cmd_run)
+    view = sub.add_parser("view", help="open a saved run's recording in the rerun viewer")
+    view.add_argument("run_dir", help="a run directory holding recording.rrd")
+    view.set_defaults(func=cmd_view)
     laws = sub.add_parser("laws", help="list the control laws and their options")
     laws.set_defaults(func=cmd_laws)
     return p

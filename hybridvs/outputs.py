@@ -119,6 +119,9 @@ def write_run(
     check_out_dir(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(stage, 0o777 & ~umask)  # mkdtemp makes it private; a run directory is not
     try:
         (stage / "scenario.toml").write_text(dump_scenario(scenario))
         write_trajectory_csv(stage / "trajectory.csv", result)

@@ -193,3 +193,20 @@ def test_ci_runs_the_readme_test_command():
     command = [ln for ln in block.strip().splitlines() if not ln.startswith("```")]
     assert command == ["pip install -e '.[test]' && python -m pytest -q"]
     assert "ci-test-command" in Path(".ci/run").read_text()
+
+
+def test_run_outputs_recording_and_figures(tmp_path):
+    out = tmp_path / "run"
+    assert main(["run", ROTATION, "--out", str(out), "--quiet", "--set", "max_iterations=30"]) == 0
+    names = {p.name for p in out.iterdir()}
+    assert {"recording.rrd", "image_trajectories.png", "velocity.png", "camera_path.png"} <= names
+    assert out.stat().st_mode & 0o055, "run directory must not be private"
+    bare = tmp_path / "bare"
+    args = ["run", ROTATION, "--out", str(bare), "--quiet", "--viewer", "none", "--no-figures"]
+    assert main(args) == 0
+    assert sorted(p.name for p in bare.iterdir()) == [
+        "scenario.toml",
+        "summary.json",
+        "trajectory.csv",
+    ]
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
