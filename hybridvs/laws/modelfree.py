@@ -45,7 +45,7 @@ from hybridvs.features.pose import (
 )
 from hybridvs.geometry import inv_pose, log3
 from hybridvs.laws import hybrid
-from hybridvs.laws.base import Goal, Measurement, ServoLaw, nan_to_zero
+from hybridvs.laws.base import Goal, Measurement, ServoLaw, zero_where_not
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -153,7 +153,6 @@ class PBVSModelFree(ServoLaw):
         c0c = np.where(ok[:, None, None], meas.c0_T_c if meas.c0_T_c is not None else eye, eye)
         c0cd = np.where(ok[:, None, None], goal.c0_T_cd if goal.c0_T_cd is not None else eye, eye)
         cdc = inv_pose(c0cd) @ c0c
-        e = np.where(ok[:, None], nan_to_zero(pose_features_cdc(cdc)), 0.0)
-        J = np.where(ok[:, None, None], nan_to_zero(pose_interaction_cdc(cdc)), 0.0)
-        ones = np.ones(len(e))
-        return e, J, np.ones_like(e), ones, ones, ok
+        e = pose_features_cdc(cdc)
+        e, J = zero_where_not(ok, e, pose_interaction_cdc(cdc, e[..., 3:]))
+        return e, J, None, (1.0, 1.0), ok
