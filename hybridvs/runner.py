@@ -256,9 +256,9 @@ def make_backend(scenario: Scenario, c0_T_o: FloatArray, seeds: NDArray[np.int64
             clip_to_image=scenario.ideal.clip_to_image,
             seeds=seeds,
         )
-    from hybridvs.errors import BackendError
+    from hybridvs.backends.mujoco import MujocoArm
 
-    raise BackendError(f"backend {scenario.backend!r} is not available yet; use --backend ideal")
+    return MujocoArm.from_scenario(scenario, c0_T_o)
 
 
 def run_scenarios(
