@@ -23,6 +23,7 @@ from hybridvs.camera import Intrinsics
 from hybridvs.dataload import from_dict, to_dict
 from hybridvs.errors import GeometryError, ScenarioError
 from hybridvs.geometry import check_rotation, exp3, make_pose, rpy_deg_to_matrix, transform_points
+from hybridvs.modelfree.config import ModelFreeConfig
 
 Vec3 = tuple[float, float, float]
 
@@ -295,11 +296,16 @@ class HybridOptions:
     ``weighting``: ``"cost"`` minimises the weighted cost ``lambda1 E2D + lambda2 E3D`` (rows of
     J and e scaled by the square roots of the weights, so JTC gets eq. (23)); ``"error"`` is the
     paper's eq. (29), ``v = -lambda J^+ diag(lambda1, lambda2) e``.
+    ``rotation_error`` (model-free laws only): ``"paper"`` uses the paper's difference of
+    theta-u vectors ``theta_u(c0_R_c) - theta_u(c0_R_cd)``; ``"geodesic"`` uses
+    ``theta_u(c0_R_cd^T c0_R_c)``.
     """
 
     weights: WeightsConfig = field(default_factory=WeightsConfig)
     tmjc_gain: Literal["mean", "paper"] = "mean"
     weighting: Literal["cost", "error"] = "cost"
+    rotation_error: Literal["paper", "geodesic"] = "paper"
+    rotation_error: Literal["paper", "geodesic"] = "paper"
 
 
 @dataclass(frozen=True)
@@ -323,10 +329,16 @@ class LawConfig:
 
 @dataclass(frozen=True)
 class StopConfig:
-    """Stop rule. ``pixel_rms``: RMS pixel distance to the desired points below ``threshold``
-    (px). ``error_sumsquare``: squared norm of the law's error vector below ``threshold`` (ViSP's
-    tutorials use 1e-4). ``on_feature_loss``: ``"stop"`` ends the run with stop_reason
-    ``"features lost"`` when the law no longer has the points it needs; ``"continue"`` runs on."""
+    """Stop rule, on what the controller measures.
+
+    * ``pixel_rms``: RMS pixel distance of the measured points to the desired ones below
+      ``threshold`` (px; with pixel noise choose a threshold above the noise level).
+    * ``error_sumsquare``: squared norm of the law's error vector below ``threshold`` (ViSP's
+      tutorials use 1e-4).
+
+    ``on_feature_loss``: ``"stop"`` ends the run with stop_reason ``"features lost"`` when the
+    law no longer has the points it needs; ``"continue"`` runs on.
+    """
 
     rule: Literal["pixel_rms", "error_sumsquare"] = "pixel_rms"
     threshold: float = 0.1
@@ -375,6 +387,7 @@ class Scenario:
     noise: NoiseConfig = field(default_factory=NoiseConfig)
     ideal: IdealConfig = field(default_factory=IdealConfig)
     mujoco: MujocoConfig = field(default_factory=MujocoConfig)
+    model_free: ModelFreeConfig = field(default_factory=ModelFreeConfig)
 
     def validate(self) -> None:
         if not self.dt_s > 0:

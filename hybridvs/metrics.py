@@ -81,9 +81,41 @@ def task_metrics(result: RunResult, b: int) -> dict[str, Any]:
     }
 
 
+#: Backend / estimator extras that are estimation errors against the ground truth.
+ESTIMATE_ERRORS = (
+    "pose_err_mm",
+    "pose_err_deg",
+    "mf_err_mm",
+    "mf_err_deg",
+    "mf_goal_err_mm",
+    "mf_goal_err_deg",
+)
+
+
+def estimation_errors(result: RunResult, b: int) -> dict[str, dict[str, float | None]]:
+    """Median, max and final value of each estimation error of task ``b`` that was logged
+    (model-based PnP ``pose_err_*``, model-free ``mf_err_*`` for ``c0_T_c`` and
+    ``mf_goal_err_*`` for ``c0_T_cd``)."""
+    n = int(result.iterations[b])
+    out = {}
+    for key in ESTIMATE_ERRORS:
+        if key in result.extras:
+            v = np.asarray(result.extras[key][:n, b], dtype=float).reshape(n)
+            ok = v[np.isfinite(v)]
+            out[key] = {
+                "median": float(np.median(ok)) if len(ok) else None,
+                "max": float(ok.max()) if len(ok) else None,
+                "final": float(v[-1]) if np.isfinite(v[-1]) else None,
+            }
+    return out
+
+
 def summary(result: RunResult, b: int = 0) -> dict[str, Any]:
     """Metrics of task ``b`` plus timing of the whole (batched) loop."""
     out = task_metrics(result, b)
+    errors = estimation_errors(result, b)
+    if errors:
+        out["estimation"] = errors
     total = int(result.iterations.sum())
     out["wall_time_s"] = result.wall_time_s
     out["iterations_per_second"] = total / result.wall_time_s if result.wall_time_s > 0 else None

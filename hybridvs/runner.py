@@ -12,6 +12,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -22,6 +23,9 @@ from hybridvs.config import Scenario
 from hybridvs.geometry import inv_pose
 from hybridvs.laws import registry
 from hybridvs.laws.base import Goal, LawOutput, ServoLaw
+
+if TYPE_CHECKING:
+    from hybridvs.modelfree.pipeline import ModelFreePipeline
 
 FloatArray = NDArray[np.float64]
 
@@ -136,42 +140,71 @@ def pixel_rms(uv: FloatArray, goal_uv: FloatArray) -> FloatArray:
     return np.sqrt(np.mean(np.sum((uv - goal_uv) ** 2, axis=-1), axis=-1))
 
 
+def measured_pixel_rms(obs: Observation, goal_uv: FloatArray) -> FloatArray:
+    """RMS pixel distance of the measured points to their desired pixels ``(B,)`` (NaN when
+    none is measured)."""
+    if obs.measurement.measured.all():
+        return pixel_rms(obs.uv_px, goal_uv)
+    d2 = np.sum((obs.uv_px - goal_uv) ** 2, axis=-1)
+    m = np.isfinite(d2)
+    n = m.sum(axis=-1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(n > 0, np.sqrt(np.where(m, d2, 0.0).sum(axis=-1) / n), np.nan)
+
+
 def run_loop(
     scenario: Scenario,
     backend: Backend,
     law: ServoLaw,
     goal: Goal,
     on_iteration: Callable[[int, Observation, LawOutput], None] | None = None,
+    model_free: ModelFreePipeline | None = None,
+    true_goal: Goal | None = None,
 ) -> RunResult:
     """Run the servo loop of ``scenario`` on ``backend`` (batched over its tasks).
+
+    The stop rule sees what the controller sees: the measured pixels against the desired ones
+    (``goal``); the recorded ``pixel_rms`` and the metrics use the ground truth (``true_goal``).
 
     Args:
         scenario: Shared settings (dt, stop rule, limits, camera, target).
         backend: The simulated camera(s).
         law: The control law.
-        goal: Desired features of each task.
+        goal: Desired features of each task, as the law uses them.
+        true_goal: The exact desired features (default ``goal``), for the record.
         on_iteration: Optional callback (viewer, progress) called after each recorded row.
+        model_free: For the model-free laws, the pipeline that estimates ``c0_T_cd`` at the
+            first period and ``c0_T_c`` and the depths at every period.
 
     Returns:
         The recorded :class:`RunResult`.
     """
     B = backend.batch_size
     intr = scenario.camera.intrinsics()
+    true_goal = goal if true_goal is None else true_goal
     goal_uv = intr.to_pixels(goal.xy)
+    true_goal_uv = intr.to_pixels(true_goal.xy)
     dt = scenario.dt_s
     rec = _Recorder()
     active = np.ones(B, dtype=bool)
     iterations = np.zeros(B, dtype=np.int64)
     reasons = np.full(B, MAX_ITERATIONS, dtype=object)
     w_T_o = None
+    twist = None
     start = time.perf_counter()
     for k in range(scenario.max_iterations):
         obs = backend.observe()
         if w_T_o is None:
             w_T_o = obs.true_w_T_c @ obs.true_c_T_o
+            if model_free is not None:
+                goal = model_free.start(obs, goal)
+        if model_free is not None:
+            obs = model_free.observe(obs, twist, dt)
+            if model_free.cfg.refine_goal:
+                goal = model_free.refine_goal(goal)
         out = law.compute(obs.measurement, goal, k * dt)
-        rms = pixel_rms(obs.true_uv_px, goal_uv)
-        stopping, reason = stop_reasons(scenario, out, rms, obs.status)
+        rms = pixel_rms(obs.true_uv_px, true_goal_uv)
+        stopping, reason = stop_reasons(scenario, out, measured_pixel_rms(obs, goal_uv), obs.status)
         stopping &= active
         if stopping.any() or not active.all():
             twist = np.where((active & ~stopping)[:, None], out.twist, 0.0)
@@ -227,8 +260,8 @@ def run_loop(
         iterations=iterations,
         stop_reason=reasons.astype(str),
         converged=reasons.astype(str) == CONVERGED,
-        goal_uv_px=goal_uv,
-        w_T_cd=w_T_o @ inv_pose(goal.cd_T_o),
+        goal_uv_px=true_goal_uv,
+        w_T_cd=w_T_o @ inv_pose(true_goal.cd_T_o),
         w_T_o=w_T_o,
         intrinsics=intr,
         points_o=scenario.target.array(),
@@ -277,9 +310,17 @@ def run_scenarios(
     seeds = np.array([s.seed for s in scenarios], dtype=np.int64)
     backend = make_backend(base, c0, seeds)
     try:
-        goal = Goal.from_pose(cd, base.target.array())
+        true_goal = Goal.from_pose(cd, base.target.array())
+        goal = true_goal
+        if base.backend == "mujoco" and base.mujoco.goal_from_image:
+            goal = backend.desired_goal()
         law = registry.make(base.law)
-        return run_loop(base, backend, law, goal, on_iteration)
+        model_free = None
+        if registry.get(base.law.name).model_free:
+            from hybridvs.modelfree.pipeline import ModelFreePipeline
+
+            model_free = ModelFreePipeline(base, seeds)
+        return run_loop(base, backend, law, goal, on_iteration, model_free, true_goal)
     finally:
         backend.close()
 

@@ -34,7 +34,7 @@ def test_run_writes_outputs(tmp_path):
     out = tmp_path / "run"
     assert main(["run", ROTATION, "--law", "ibvs", "--out", str(out), "--quiet"]) == 0
     summary = json.loads((out / "summary.json").read_text())
-    assert SUMMARY_KEYS <= set(summary)
+    assert set(summary) >= SUMMARY_KEYS
     assert summary["converged"] and summary["stop_reason"] == "converged"
     rows = list(csv.DictReader((out / "trajectory.csv").open()))
     assert len(rows) == summary["iterations"]

@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-
 import visp_reference as ref
+
 from hybridvs.config import GainConfig, LawConfig, SaturationConfig, load_scenario
 from hybridvs.geometry import pose_from_vector
 from hybridvs.laws import registry
@@ -125,7 +125,7 @@ def test_tmjc_paper_gain_is_four_times_mean():
 def test_adaptive_gain_formula():
     cfg = GainConfig(type="adaptive", at_zero=4.0, at_infinity=0.4, slope_at_zero=30.0)
     a, b, c = cfg.coefficients()
-    assert (a, c) == pytest.approx((3.6, 0.4))
+    assert (a, b, c) == pytest.approx((3.6, 30.0 / 3.6, 0.4))
     e = np.array([[0.0, 0.0], [0.1, -0.3]])
     lam = gain_value(cfg, e)
     assert lam[0] == pytest.approx(4.0)

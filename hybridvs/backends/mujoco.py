@@ -35,7 +35,7 @@ from hybridvs.config import Scenario
 from hybridvs.errors import BackendError
 from hybridvs.estimation.pnp import estimate_pose
 from hybridvs.geometry import inv_pose, make_pose, transform_points
-from hybridvs.laws.base import Measurement
+from hybridvs.laws.base import Goal, Measurement
 from hybridvs.sim.render import CameraRenderer
 from hybridvs.sim.scene import Scene, build_scene
 from hybridvs.vision.detect import Detection, MarkerDetector
@@ -78,7 +78,10 @@ class MujocoArm:
         self.n_steps = mj.physics_steps(scenario.dt_s)
         self.update_every = max(1, round(JOINT_UPDATE_PERIOD_S / mj.timestep_s))
         self.renderer = CameraRenderer(
-            self.model, self.scene.camera_id, self.intrinsics.width, self.intrinsics.height,
+            self.model,
+            self.scene.camera_id,
+            self.intrinsics.width,
+            self.intrinsics.height,
             mj.render,
         )
         self.detector = MarkerDetector(self.scene.marker_rgb, mj.detection)
@@ -260,6 +263,25 @@ class MujocoArm:
         data.qpos[self.scene.qpos_adr] = q
         mujoco.mj_forward(self.model, data)
         return self.renderer.render(data).copy()
+
+    def desired_goal(self) -> Goal:
+        """Desired features measured in the rendered desired image: detected points, and the
+        PnP pose ``cd_T_o`` with the depths it gives (the simulation state is not changed).
+
+        Raises:
+            BackendError: not every marker is detected in the desired image.
+        """
+        det = self.detector.detect(self.desired_image())
+        if not det.found.all():
+            missing = ", ".join(str(i) for i in np.flatnonzero(~det.found))
+            raise BackendError(
+                f"the desired image does not show every marker (missing: {missing}); "
+                "move task.desired so that the whole target is in view"
+            )
+        pose = estimate_pose(det.uv_px, det.found, self.points_o, self.intrinsics, None)
+        xy = self.intrinsics.to_normalized(det.uv_px)
+        depth = transform_points(pose, self.points_o)[:, 2]
+        return Goal(xy=xy[None], depth=depth[None], cd_T_o=pose[None])
 
     def desired_image(self) -> NDArray[np.uint8]:
         """The camera image at the desired configuration.

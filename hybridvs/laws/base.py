@@ -188,8 +188,9 @@ class ServoLaw:
         if not (ok.all() and np.isfinite(v).all()):
             v = np.where(ok[:, None] & np.all(np.isfinite(v), axis=-1, keepdims=True), v, 0.0)
         B = len(e)
-        return LawOutput(twist=v, error=e, gain=lam, lambda1=np.full(B, lam1),
-                         lambda2=np.full(B, lam2), ok=ok)
+        return LawOutput(
+            twist=v, error=e, gain=lam, lambda1=np.full(B, lam1), lambda2=np.full(B, lam2), ok=ok
+        )
 
     def solve(self, J: FloatArray, e: FloatArray, w: FloatArray | None) -> FloatArray:
         """``J^+ e`` or ``J^T e`` with row weights ``w`` (applied to ``e`` only for the

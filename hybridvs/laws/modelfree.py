@@ -103,15 +103,14 @@ class _ModelFreeHybrid(hybrid.Hybrid):
 
     Args:
         cfg: Law configuration (the ``[law.hybrid]`` table applies as for the model-based laws).
-        rotation_error: ``"paper"`` (default: the class attribute) or ``"geodesic"``.
+        rotation_error: ``"paper"`` or ``"geodesic"``; default ``cfg.hybrid.rotation_error``.
     """
-
-    rotation_error: RotationError = "paper"
 
     def __init__(self, cfg: LawConfig, rotation_error: RotationError | None = None) -> None:
         super().__init__(cfg)
-        if rotation_error is not None:
-            self.rotation_error = rotation_error
+        self.rotation_error = (
+            cfg.hybrid.rotation_error if rotation_error is None else rotation_error
+        )
 
     def pose_error_and_jacobians(self, meas: Measurement, goal: Goal):
         ok = model_free_available(meas, goal)

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 from hybridvs.config import LawConfig
 from hybridvs.errors import UnknownLawError
-from hybridvs.laws import hybrid, ibvs, pbvs, twohalfd
+from hybridvs.laws import hybrid, ibvs, modelfree, pbvs, twohalfd
 from hybridvs.laws.base import ServoLaw
 
 
@@ -21,6 +21,8 @@ class LawSpec:
         min_points: Fewest target points the law needs.
         options: Name of the ``[law.*]`` table with its options.
         summary: One line for ``hybridvs laws``.
+        model_free: The law uses the model-free estimates (``c0_T_c``, ``c0_T_cd``) of the
+            ``[model_free]`` pipeline instead of the target's model.
     """
 
     name: str
@@ -29,6 +31,7 @@ class LawSpec:
     min_points: int
     options: str
     summary: str
+    model_free: bool = False
 
 
 _LAWS: dict[str, LawSpec] = {
@@ -89,6 +92,51 @@ _LAWS: dict[str, LawSpec] = {
             hybrid.MIN_POINTS,
             "hybrid",
             "5D: pseudo-inverse of the mean Jacobian (J + J*)/2",
+        ),
+        LawSpec(
+            "jtc-mf",
+            "hybrid",
+            modelfree.JTCModelFree,
+            modelfree.MIN_POINTS,
+            "hybrid",
+            "5D model-free (c0_T_c, c0_T_cd): Jacobian transpose",
+            True,
+        ),
+        LawSpec(
+            "jpc-mf",
+            "hybrid",
+            modelfree.JPCModelFree,
+            modelfree.MIN_POINTS,
+            "hybrid",
+            "5D model-free: Jacobian pseudo-inverse",
+            True,
+        ),
+        LawSpec(
+            "tmjc-mf",
+            "hybrid",
+            modelfree.TMJCModelFree,
+            modelfree.MIN_POINTS,
+            "hybrid",
+            "5D model-free: transpose of the mean Jacobian",
+            True,
+        ),
+        LawSpec(
+            "pmjc-mf",
+            "hybrid",
+            modelfree.PMJCModelFree,
+            modelfree.MIN_POINTS,
+            "hybrid",
+            "5D model-free: pseudo-inverse of the mean Jacobian",
+            True,
+        ),
+        LawSpec(
+            "pbvs-mf",
+            "pbvs",
+            modelfree.PBVSModelFree,
+            modelfree.MIN_POINTS,
+            "pbvs",
+            "model-free PBVS on cd_T_c = c0_T_cd^-1 c0_T_c",
+            True,
         ),
     )
 }

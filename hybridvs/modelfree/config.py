@@ -49,9 +49,12 @@ class ModelFreeConfig:
             ``max(degeneracy_px, 3 * pixel_std)``.
         min_points: Fewest correspondences for the two-view estimate.
         iterations: Gauss-Newton iterations of the iterated EKF update.
+        refine_goal: Re-estimate ``c0_T_cd`` every period by PnP of the desired image's points
+            on the tracker's current structure (the target points in the initial frame, refined
+            by every view since), instead of keeping the two-view estimate of the start.
     """
 
-    motion_source: Literal["commanded", "measured"] = "commanded"
+    motion_source: Literal["commanded", "measured"] = "measured"
     odometry_linear_std_m_s: float = 0.0
     odometry_angular_std_rad_s: float = 0.0
     odometry_linear_bias_m_s: Vec3 = (0.0, 0.0, 0.0)
@@ -66,6 +69,7 @@ class ModelFreeConfig:
     degeneracy_px: float = 1.0
     min_points: int = 6
     iterations: int = 3
+    refine_goal: bool = True
 
     def validate(self) -> None:
         """Raise :class:`ScenarioError` naming the first invalid field (relative to the table)."""

@@ -166,6 +166,9 @@ class MujocoConfig:
         control: Twist-to-joint mapping (damping, limits).
         render: Renderer options.
         detection: Marker detector thresholds.
+        goal_from_image: Desired features from the rendered desired image (detected markers,
+            PnP pose), as a real system would take them, so that detection bias cancels at the
+            goal; when false, the exact projections at the scenario's desired pose are used.
     """
 
     hand_eye: PoseSpec = field(default_factory=_default_hand_eye)
@@ -176,6 +179,7 @@ class MujocoConfig:
     control: ArmControlConfig = field(default_factory=ArmControlConfig)
     render: RenderConfig = field(default_factory=RenderConfig)
     detection: DetectionConfig = field(default_factory=DetectionConfig)
+    goal_from_image: bool = True
 
     def validate(self) -> None:
         if not 1e-4 <= self.timestep_s <= 0.01:

@@ -267,9 +267,7 @@ def build_spec(
     return spec
 
 
-def build_scene(
-    scenario: Scenario, wrist_T_flange: FloatArray, wrist_T_c: FloatArray
-) -> Scene:
+def build_scene(scenario: Scenario, wrist_T_flange: FloatArray, wrist_T_c: FloatArray) -> Scene:
     """Compile the scene (see :func:`build_spec`) and look up its indices.
 
     Raises:
