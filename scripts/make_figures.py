@@ -21,7 +21,7 @@ from hybridvs.viz.figures import comparison_figure
 from hybridvs.viz.progress import Progress
 
 ROOT = Path(__file__).resolve().parent.parent
-LAWS = ("ibvs", "pbvs", "2.5d", "jpc", "pmjc")
+LAWS = ("ibvs", "pbvs", "2.5d", "jpc", "pmjc", "jpc-mf")
 TASKS = {
     "paper_rotation": "Task 1: pi/4 rotation about the optical axis",
     "paper_general": "Task 2: general motion (rotation and translation)",
