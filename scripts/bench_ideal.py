@@ -28,7 +28,8 @@ def main() -> None:
     print("single task, paper_general.toml, fixed 200 iterations (no early stop):")
     for law in registry.names():
         sc = load_scenario(
-            SCENARIO, (f'law.name="{law}"', "max_iterations=200", "stop.threshold=1e-12")
+            SCENARIO,
+            (f'law.name="{law}"', 'backend="ideal"', "max_iterations=200", "stop.threshold=1e-12"),
         )
         times = []
         for _ in range(args.repeats):
@@ -38,7 +39,7 @@ def main() -> None:
             f"  {law:5s} median {1e6 * statistics.median(times):7.1f} us/iteration "
             f"({1 / statistics.median(times):8.0f} it/s)"
         )
-    base = load_scenario(SCENARIO)
+    base = load_scenario(SCENARIO, ('backend="ideal"',))
     tasks = random_scenarios(base, args.tasks, seed=1)
     total_iters = 0
     converged = 0

@@ -32,7 +32,10 @@ ROTATION = "scenarios/paper_rotation.toml"
 
 def test_run_writes_outputs(tmp_path):
     out = tmp_path / "run"
-    assert main(["run", ROTATION, "--law", "ibvs", "--out", str(out), "--quiet"]) == 0
+    assert (
+        main(["run", ROTATION, "--backend", "ideal", "--law", "ibvs", "--out", str(out), "--quiet"])
+        == 0
+    )
     summary = json.loads((out / "summary.json").read_text())
     assert set(summary) >= SUMMARY_KEYS
     assert summary["converged"] and summary["stop_reason"] == "converged"
@@ -43,13 +46,17 @@ def test_run_writes_outputs(tmp_path):
     assert float(rows[-1]["pixel_rms_px"]) == pytest.approx(summary["final_pixel_rms"])
     # the resolved scenario is saved and reloads to the same run settings
     saved = load_scenario(out / "scenario.toml")
-    assert saved.law.name == "ibvs" and saved == load_scenario(ROTATION, ('law.name="ibvs"',))
+    assert saved.law.name == "ibvs" and saved == load_scenario(
+        ROTATION, ('law.name="ibvs"', 'backend="ideal"')
+    )
 
 
 def test_same_seed_same_run(tmp_path):
     args = [
         "run",
         ROTATION,
+        "--backend",
+        "ideal",
         "--quiet",
         "--set",
         "noise.pixel_std_px=0.5",
@@ -69,7 +76,9 @@ def test_default_out_dir_never_overwrites(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     scen = str(Path(__file__).resolve().parent.parent / ROTATION)
     for _ in range(2):
-        assert main(["run", scen, "--quiet", "--set", "max_iterations=5"]) == 0
+        assert (
+            main(["run", scen, "--quiet", "--backend", "ideal", "--set", "max_iterations=5"]) == 0
+        )
     names = sorted(p.name for p in (tmp_path / "runs").iterdir())
     assert names == ["paper_rotation-jpc-ideal", "paper_rotation-jpc-ideal-2"]
 
@@ -171,7 +180,7 @@ def test_existing_out_dir_is_kept(tmp_path, capsys):
     out = tmp_path / "run"
     out.mkdir()
     (out / "precious.txt").write_text("keep me")
-    assert main(["run", ROTATION, "--out", str(out)]) == 2
+    assert main(["run", ROTATION, "--backend", "ideal", "--out", str(out)]) == 2
     assert "already exists" in capsys.readouterr().err
     assert (out / "precious.txt").read_text() == "keep me"
     assert sorted(p.name for p in out.iterdir()) == ["precious.txt"]
@@ -197,12 +206,38 @@ def test_ci_runs_the_readme_test_command():
 
 def test_run_outputs_recording_and_figures(tmp_path):
     out = tmp_path / "run"
-    assert main(["run", ROTATION, "--out", str(out), "--quiet", "--set", "max_iterations=30"]) == 0
+    assert (
+        main(
+            [
+                "run",
+                ROTATION,
+                "--backend",
+                "ideal",
+                "--out",
+                str(out),
+                "--quiet",
+                "--set",
+                "max_iterations=30",
+            ]
+        )
+        == 0
+    )
     names = {p.name for p in out.iterdir()}
     assert {"recording.rrd", "image_trajectories.png", "velocity.png", "camera_path.png"} <= names
     assert out.stat().st_mode & 0o055, "run directory must not be private"
     bare = tmp_path / "bare"
-    args = ["run", ROTATION, "--out", str(bare), "--quiet", "--viewer", "none", "--no-figures"]
+    args = [
+        "run",
+        ROTATION,
+        "--backend",
+        "ideal",
+        "--out",
+        str(bare),
+        "--quiet",
+        "--viewer",
+        "none",
+        "--no-figures",
+    ]
     assert main(args) == 0
     assert sorted(p.name for p in bare.iterdir()) == [
         "scenario.toml",

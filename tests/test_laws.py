@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 import visp_reference as ref
 
-from hybridvs.config import GainConfig, LawConfig, SaturationConfig, load_scenario
+from hybridvs.config import GainConfig, LawConfig, SaturationConfig
+from hybridvs.config import load_scenario as _load
 from hybridvs.geometry import pose_from_vector
 from hybridvs.laws import registry
 from hybridvs.laws.gain import gain_value, saturate
@@ -14,6 +15,13 @@ from hybridvs.metrics import summary
 from hybridvs.runner import run_scenario
 
 ROTATION = "scenarios/paper_rotation.toml"
+
+
+def load_scenario(path, overrides=()):
+    """The scenario on the ideal camera (the paper files default to the MuJoCo arm)."""
+    return _load(path, ('backend="ideal"', *overrides))
+
+
 GENERAL = "scenarios/paper_general.toml"
 
 CASES = [

@@ -65,6 +65,19 @@ def test_goal_refinement_matters_on_the_arm_estimate():
 
 def test_model_free_needs_six_points(tmp_path, capsys):
     pts = "target.points_m=[[-0.1,-0.1,0],[0.1,-0.1,0],[0.1,0.1,0],[-0.1,0.1,0],[0,0,-0.08]]"
-    code = main(["run", TASKS[0], "--law", "jpc-mf", "--set", pts, "--out", str(tmp_path / "o")])
+    code = main(
+        [
+            "run",
+            TASKS[0],
+            "--law",
+            "jpc-mf",
+            "--backend",
+            "ideal",
+            "--set",
+            pts,
+            "--out",
+            str(tmp_path / "o"),
+        ]
+    )
     assert code == 2
     assert "needs at least 6 points" in capsys.readouterr().err

@@ -34,7 +34,9 @@ ITERATIONS = 40
 
 
 def small_scenario(law: str = "jpc") -> Scenario:
-    return load_scenario(SCENARIO, (f"max_iterations={ITERATIONS}", f'law.name="{law}"'))
+    return load_scenario(
+        SCENARIO, (f"max_iterations={ITERATIONS}", f'law.name="{law}"', 'backend="ideal"')
+    )
 
 
 def rerun_cli() -> str:
