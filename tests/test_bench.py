@@ -226,7 +226,8 @@ def test_quick_suite_runs_reports_and_resumes(tmp_path) -> None:
 
 def test_batched_runs_match_runs_alone() -> None:
     base = load_scenario(
-        SCEN / "paper_general.toml", ("ideal.clip_to_image=true", "max_iterations=400")
+        SCEN / "paper_general.toml",
+        ('backend="ideal"', "ideal.clip_to_image=true", "max_iterations=400"),
     )
     from hybridvs.bench.plan import Chunk, RunSpec, config_hash
     from hybridvs.bench.suite import SuccessCriteria
@@ -269,7 +270,7 @@ def test_batched_runs_match_runs_alone() -> None:
 def _perceived_run(
     spec: PerceptionSpec, law: str = "jpc", seed: int = 0, task: str = "paper_rotation.toml"
 ):
-    sc = load_scenario(SCEN / task, (f'law.name="{law}"',))
+    sc = load_scenario(SCEN / task, (f'law.name="{law}"', 'backend="ideal"'))
     c0, cd = task_poses([sc])
     seeds = np.array([seed])
     backend = make_backend(sc, c0, seeds)
@@ -313,13 +314,13 @@ def test_intrinsics_error_keeps_the_fixed_point_and_changes_the_path() -> None:
 def test_dropout_is_seeded_and_reaches_the_law() -> None:
     spec = PerceptionSpec(dropout_prob=0.3)
     law = PerceivedLaw(
-        registry.make(load_scenario(SCEN / "paper_rotation.toml").law),
+        registry.make(load_scenario(SCEN / "paper_rotation.toml", ('backend="ideal"',)).law),
         spec,
-        load_scenario(SCEN / "paper_rotation.toml").camera.intrinsics(),
-        load_scenario(SCEN / "paper_rotation.toml").target.array(),
+        load_scenario(SCEN / "paper_rotation.toml", ('backend="ideal"',)).camera.intrinsics(),
+        load_scenario(SCEN / "paper_rotation.toml", ('backend="ideal"',)).target.array(),
         np.array([1, 2]),
     )
-    sc = load_scenario(SCEN / "paper_rotation.toml")
+    sc = load_scenario(SCEN / "paper_rotation.toml", ('backend="ideal"',))
     c0, _ = task_poses([sc, sc])
     obs = make_backend(sc, c0, np.array([1, 2])).observe()
     masks = np.stack([law.perceive(obs.measurement).measured for _ in range(200)])
