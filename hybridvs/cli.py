@@ -20,25 +20,32 @@ EXIT_USAGE = 2
 
 
 def _law_options_text() -> str:
-    """Human-readable list of the laws and their option tables."""
+    """Human-readable list of the laws, then each option table once with its defaults."""
     from hybridvs.laws import registry
 
-    lines = []
-    law_fields = {f.name: f for f in dataclasses.fields(LawConfig)}
+    lines = ["laws:"]
+    tables: dict[str, list[str]] = {}
     for name in registry.names():
         spec = registry.get(name)
-        lines.append(f"{name:6s} {spec.summary}  (>= {spec.min_points} points)")
-        opts = law_fields[spec.options].default_factory()
+        kind = "model-free" if spec.model_free else "model-based"
+        if spec.family == "ibvs":
+            kind = "image only"
+        lines.append(f"  {name:8s} {spec.summary} ({kind}, >= {spec.min_points} points)")
+        tables.setdefault(spec.options, []).append(name)
+    law_fields = {f.name: f for f in dataclasses.fields(LawConfig)}
+    for table, names in tables.items():
+        lines.append(f"options [law.{table}] (used by {', '.join(names)}):")
+        opts = law_fields[table].default_factory()
         for f in dataclasses.fields(opts):
             value = getattr(opts, f.name)
             if dataclasses.is_dataclass(value):
                 for g in dataclasses.fields(value):
-                    key = f"law.{spec.options}.{f.name}.{g.name}"
-                    lines.append(f"         {key} = {getattr(value, g.name)!r}")
+                    key = f"law.{table}.{f.name}.{g.name}"
+                    lines.append(f"  {key} = {getattr(value, g.name)!r}")
             else:
-                lines.append(f"         law.{spec.options}.{f.name} = {value!r}")
+                lines.append(f"  law.{table}.{f.name} = {value!r}")
     lines.append(
-        "common: law.gain.{type,value,a,b,c,at_zero,at_infinity,slope_at_zero}, "
+        "options of every law: law.gain.{type,value,a,b,c,at_zero,at_infinity,slope_at_zero}, "
         "law.saturation.{max_linear_m_s,max_angular_rad_s}, law.pinv.{threshold,damping}"
     )
     return "\n".join(lines)

@@ -135,7 +135,7 @@ _LAWS: dict[str, LawSpec] = {
             modelfree.PBVSModelFree,
             modelfree.MIN_POINTS,
             "pbvs",
-            "model-free PBVS on cd_T_c = c0_T_cd^-1 c0_T_c",
+            "model-free PBVS on cd_T_c = c0_T_cd^-1 c0_T_c (translation cd_t_c only)",
             True,
         ),
     )
