@@ -33,7 +33,7 @@ def suite_for(runs: int, batch_size: int, backend: str):
     return load_suite_dict(
         {
             "name": "throughput",
-            "scenario": "paper_general.toml",
+            "scenario": "../paper_general.toml",
             "laws": ["jpc", "ibvs"],
             "backends": [backend],
             "batch_size": batch_size,

@@ -235,8 +235,8 @@ def test_batched_runs_match_runs_alone() -> None:
 
     tasks = random_scenarios(base, 3, seed=3, max_rotation_deg=60, max_translation_m=0.2)
     for law in registry.names():
-        if registry.get(law).family not in ("ibvs", "pbvs", "2.5d", "hybrid"):
-            continue  # model-free laws: covered by their own tests
+        if getattr(registry.get(law), "model_free", False) and law != "jpc-mf":
+            continue  # one model-free law is enough (they are ~100x slower)
         runs = tuple(
             RunSpec(
                 f"t/{law}/{s.seed}",

@@ -119,8 +119,8 @@ def sweep_figure(
                 a, b = wilson_interval(k, len(rs))
                 p = k / len(rs)
                 ys.append(100 * p)
-                lo.append(100 * (p - a))
-                hi.append(100 * (b - p))
+                lo.append(100 * max(0.0, p - a))
+                hi.append(100 * max(0.0, b - p))
         if single:
             ax.plot(xs, ys, "o-", label=law)
         else:
@@ -231,6 +231,15 @@ def write_report(
                         f"[0, {r.max_rotation_deg:g}] deg about a uniform axis, translation "
                         f"uniform in a ball of radius {1e3 * r.max_translation_m:g} mm, every "
                         "point in view.",
+                        "",
+                    ]
+                    one_law = [x for x in grs if x["law"] == grs[0]["law"]]
+                    rot = [x["initial_rotation_deg"] for x in one_law]
+                    tr = [x["initial_translation_m"] for x in one_law]
+                    lines += [
+                        f"Drawn (after rejection): rotation median {_fmt(median(rot))} deg, "
+                        f"max {_fmt(max(rot))} deg; translation median "
+                        f"{_fmt(median(tr), 1e3)} mm, max {_fmt(max(tr), 1e3)} mm.",
                         "",
                     ]
                 lines += law_metric_table(grs, laws)

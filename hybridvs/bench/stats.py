@@ -37,7 +37,8 @@ def wilson_interval(successes: int, n: int, z: float = Z_95) -> tuple[float, flo
     denom = 1.0 + z2 / n
     centre = (p + z2 / (2 * n)) / denom
     half = z / denom * math.sqrt(p * (1.0 - p) / n + z2 / (4.0 * n * n))
-    return max(0.0, centre - half), min(1.0, centre + half)
+    # Clamped so that rounding never puts p outside its own interval (e.g. at k = n).
+    return max(0.0, min(p, centre - half)), min(1.0, max(p, centre + half))
 
 
 def median(values: Sequence[float]) -> float | None:
