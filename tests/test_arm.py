@@ -178,8 +178,10 @@ def test_control_config_validation_names_fields():
             Scenario,
             {
                 "name": "x",
-                "task": {"initial": {"translation_m": [0, 0, 0.6]},
-                         "desired": {"translation_m": [0, 0, 0.6]}},
+                "task": {
+                    "initial": {"translation_m": [0, 0, 0.6]},
+                    "desired": {"translation_m": [0, 0, 0.6]},
+                },
                 "mujoco": {"timestep_s": 0.5},
             },
         )
