@@ -1,4 +1,4 @@
-"""Command-line interface: ``hybridvs run | laws``.
+"""Command-line interface: ``hybridvs run | view | laws | bench``.
 
 Every error the package raises on purpose is printed as one line, ``hybridvs: error: ...``, and
 the process exits with status 2 without writing anything.
@@ -164,6 +164,9 @@ def build_parser() -> argparse.ArgumentParser:
     view.set_defaults(func=cmd_view)
     laws = sub.add_parser("laws", help="list the control laws and their options")
     laws.set_defaults(func=cmd_laws)
+    from hybridvs.bench.cli import add_bench_parser
+
+    add_bench_parser(sub)
     return p
 
 
@@ -175,6 +178,9 @@ def main(argv: list[str] | None = None) -> int:
     except HybridVSError as err:
         print(f"hybridvs: error: {err}", file=sys.stderr)
         return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("hybridvs: interrupted (finished results are kept)", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

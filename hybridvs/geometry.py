@@ -75,8 +75,8 @@ def _so3_coeffs(theta: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     if theta.min(initial=1.0) > 1e-3:
         c = (1.0 - a) / t2
     else:
-        t = np.maximum(theta, 1e-3)
-        c = np.where(theta < 1e-3, 1.0 / 6.0 - t2 / 120.0, (1.0 - sinc(t)) / (t * t))
+        # Same arithmetic as the branch above wherever theta >= 1e-3 (batch-independent).
+        c = np.where(theta < 1e-3, 1.0 / 6.0 - t2 / 120.0, (1.0 - a) / np.maximum(t2, 1e-6))
     return a, b, c
 
 

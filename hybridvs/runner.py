@@ -297,6 +297,7 @@ def make_backend(scenario: Scenario, c0_T_o: FloatArray, seeds: NDArray[np.int64
 def run_scenarios(
     scenarios: list[Scenario],
     on_iteration: Callable[[int, Observation, LawOutput], None] | None = None,
+    wrap_law: Callable[[ServoLaw], ServoLaw] | None = None,
 ) -> RunResult:
     """Run several tasks that share everything but their poses and seeds, as one batch.
 
@@ -304,6 +305,8 @@ def run_scenarios(
         scenarios: Scenarios identical except for ``task`` and ``seed`` (the first one's
             settings are used for the rest).
         on_iteration: See :func:`run_loop`.
+        wrap_law: Optional wrapper around the law (e.g. the benchmark's perception errors:
+            wrong intrinsics, dropout, latency), applied after the law is built.
     """
     base = scenarios[0]
     c0, cd = task_poses(scenarios)
@@ -315,6 +318,8 @@ def run_scenarios(
         if base.backend == "mujoco" and base.mujoco.goal_from_image:
             goal = backend.desired_goal()
         law = registry.make(base.law)
+        if wrap_law is not None:
+            law = wrap_law(law)
         model_free = None
         if registry.get(base.law.name).model_free:
             from hybridvs.modelfree.pipeline import ModelFreePipeline

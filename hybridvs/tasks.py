@@ -1,8 +1,14 @@
 """Random positioning tasks around a scenario's desired pose (for sweeps and Monte Carlo).
 
-An initial pose is ``c0_T_o = exp6([dt, dw])^-1 cd_T_o``: the camera displaced from the desired
-one by a translation ``dt`` uniform in a ball of radius ``max_translation_m`` and a rotation of
-axis uniform on the sphere and angle uniform in ``[0, max_rotation_deg]``. Draws whose initial
+The initial camera is the desired one moved by a rigid motion ``cd_T_c0``: a rotation ``R`` of
+angle uniform in ``[0, max_rotation_deg]`` about an axis uniform on the sphere, *through the
+target centre* ``p`` (the centroid of the target points in the desired camera frame), followed by
+a translation ``dt`` uniform in a ball of radius ``max_translation_m``::
+
+    cd_T_c0 = [[R, p - R p + dt], [0, 1]],      c0_T_o = cd_T_c0^-1 cd_T_o.
+
+Orbiting the target (rather than turning the camera about its own centre) keeps the target in
+view for large rotations, so the drawn angles follow the requested range. Draws whose initial
 view does not contain every target point (in front, inside the image) are rejected.
 """
 
@@ -40,11 +46,12 @@ def random_initial_poses(
     cd_T_o = base.task.desired.matrix()
     intr = base.camera.intrinsics()
     P = base.target.array()
+    centre = transform_points(cd_T_o, P.mean(axis=0, keepdims=True))[0]
     out = []
     for _ in range(max_tries * n):
         dt = _unit(rng) * max_translation_m * rng.uniform() ** (1 / 3)
-        dw = _unit(rng) * np.deg2rad(max_rotation_deg) * rng.uniform()
-        cd_T_c0 = make_pose(exp3(dw), dt)
+        R = exp3(_unit(rng) * np.deg2rad(max_rotation_deg) * rng.uniform())
+        cd_T_c0 = make_pose(R, centre - R @ centre + dt)
         c0_T_o = inv_pose(cd_T_c0) @ cd_T_o
         xy, Z = project(transform_points(c0_T_o, P))
         if np.all(Z > 0.05) and np.all(intr.border_margin(intr.to_pixels(xy)) > 0):

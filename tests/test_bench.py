@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 from pathlib import Path
 
 import numpy as np
@@ -261,7 +260,7 @@ def test_batched_runs_match_runs_alone() -> None:
             assert rec["stop_reason"] == alone["stop_reason"], law
             for key, v in alone.items():
                 if isinstance(v, float):
-                    assert math.isclose(rec[key], v, rel_tol=1e-9, abs_tol=1e-12), (law, key)
+                    assert rec[key] == v, (law, key)  # bit-identical: no batch dependence
 
 
 # --- perception model ---------------------------------------------------------------------------

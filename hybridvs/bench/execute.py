@@ -7,7 +7,6 @@ and renderer, and it returns plain JSON-ready records.
 
 from __future__ import annotations
 
-import inspect
 import time
 from typing import Any
 
@@ -16,12 +15,10 @@ import numpy as np
 from hybridvs.bench.perception import PerceivedLaw
 from hybridvs.bench.plan import Chunk, RunSpec
 from hybridvs.config import Scenario
-from hybridvs.errors import BackendError
 from hybridvs.geometry import inv_pose, rotation_angle
-from hybridvs.laws import registry
-from hybridvs.laws.base import Goal, ServoLaw
+from hybridvs.laws.base import ServoLaw
 from hybridvs.metrics import task_metrics
-from hybridvs.runner import RunResult, make_backend, run_loop, run_scenarios, task_poses
+from hybridvs.runner import RunResult, run_scenarios
 
 #: Bumped when a record's fields change meaning.
 RECORD_VERSION = 1
@@ -43,28 +40,10 @@ def run_perceived(runs: list[RunSpec]) -> RunResult:
     """Like :func:`hybridvs.runner.run_scenarios`, with the law behind a
     :class:`~hybridvs.bench.perception.PerceivedLaw` (all runs share one perception model).
 
-    Uses the runner's ``wrap_law`` hook when it has one (then the runner's own goal and
-    model-free handling apply); otherwise builds the loop itself, which supports the
-    model-based laws with the exact goal.
+    Uses the runner's ``wrap_law`` hook, so the runner's own goal and model-free handling
+    apply.
     """
-    scenarios = [r.scenario for r in runs]
-    wrap = _law_wrapper(runs)
-    if "wrap_law" in inspect.signature(run_scenarios).parameters:
-        return run_scenarios(scenarios, wrap_law=wrap)  # type: ignore[call-arg]
-    base = scenarios[0]
-    if getattr(registry.get(base.law.name), "model_free", False):
-        raise BackendError(
-            f"law {base.law.name!r}: perception errors (intrinsics, dropout, latency) on a "
-            "model-free law need the runner's wrap_law hook (hybridvs.runner.run_scenarios)"
-        )
-    c0, cd = task_poses(scenarios)
-    seeds = np.array([s.seed for s in scenarios], dtype=np.int64)
-    backend = make_backend(base, c0, seeds)
-    try:
-        goal = Goal.from_pose(cd, base.target.array())
-        return run_loop(base, backend, wrap(registry.make(base.law)), goal)  # type: ignore[arg-type]
-    finally:
-        backend.close()
+    return run_scenarios([r.scenario for r in runs], wrap_law=_law_wrapper(runs))
 
 
 def run_parameters(run: RunSpec) -> dict[str, Any]:

@@ -41,8 +41,10 @@ def thetau_interaction(theta_u: ArrayLike) -> FloatArray:
     if theta.min(initial=1.0) > 1e-3:
         d = (1.0 - sinc(theta) / sinc(0.5 * theta) ** 2) / t2
     else:
+        # Same arithmetic as the branch above wherever theta >= 1e-3, so a task's value does
+        # not depend on the other tasks of its batch.
         ts = np.maximum(theta, 1e-3)
-        d_formula = (1.0 - sinc(ts) / sinc(0.5 * ts) ** 2) / (ts * ts)
+        d_formula = (1.0 - sinc(ts) / sinc(0.5 * ts) ** 2) / np.maximum(t2, 1e-6)
         d = np.where(theta < 1e-3, 1.0 / 12.0 + t2 / 720.0, d_formula)
     return _I3 + 0.5 * K + d[..., None, None] * (K @ K)
 
