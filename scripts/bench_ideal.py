@@ -24,9 +24,16 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--tasks", type=int, default=1000)
     p.add_argument("--repeats", type=int, default=5)
+    p.add_argument(
+        "--laws",
+        default=",".join(n for n in registry.names() if not registry.get(n).model_free),
+        help="comma-separated laws (default: the model-based ones; the model-free laws run "
+        "their estimator task by task, ~1.6 ms per iteration)",
+    )
     args = p.parse_args()
+    laws = args.laws.split(",")
     print("single task, paper_general.toml, fixed 200 iterations (no early stop):")
-    for law in registry.names():
+    for law in laws:
         sc = load_scenario(
             SCENARIO,
             (f'law.name="{law}"', 'backend="ideal"', "max_iterations=200", "stop.threshold=1e-12"),
@@ -44,7 +51,7 @@ def main() -> None:
     total_iters = 0
     converged = 0
     start = time.perf_counter()
-    for law in registry.names():
+    for law in laws:
         t0 = time.perf_counter()
         res = run_scenarios([s.with_law(law) for s in tasks])
         total_iters += int(res.iterations.sum())
@@ -54,9 +61,9 @@ def main() -> None:
             f"{res.converged.mean():.1%} converged, {int(res.iterations.sum())} iterations"
         )
     wall = time.perf_counter() - start
-    n_runs = args.tasks * len(registry.names())
+    n_runs = args.tasks * len(laws)
     print(
-        f"sweep: {n_runs} runs ({args.tasks} tasks x {len(registry.names())} laws) in "
+        f"sweep: {n_runs} runs ({args.tasks} tasks x {len(laws)} laws) in "
         f"{wall:.1f} s = {n_runs / wall:.0f} runs/s, {total_iters / wall:.0f} task-iterations/s; "
         f"{converged}/{n_runs} converged"
     )

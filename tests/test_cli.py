@@ -200,7 +200,7 @@ def test_ci_runs_the_readme_test_command():
     readme = Path("README.md").read_text()
     block = readme.split("<!-- ci-test-command -->")[1].split("<!-- /ci-test-command -->")[0]
     command = [ln for ln in block.strip().splitlines() if not ln.startswith("```")]
-    assert command == ["pip install -e '.[test]' && python -m pytest -q"]
+    assert command == ["pip install -e '.[test,ray]' && python -m pytest -q"]
     assert "ci-test-command" in Path(".ci/run").read_text()
 
 
