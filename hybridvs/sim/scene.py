@@ -17,6 +17,7 @@ visual meshes are discarded; no robot file is copied). The scene adds:
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -31,8 +32,16 @@ from hybridvs.errors import BackendError
 
 FloatArray = NDArray[np.float64]
 
+def _models_dir() -> Path:
+    """The project's MJCF parts: ``models/`` of the source tree (editable install), else the
+    copy a wheel installs under ``<prefix>/share/hybridvs/models``."""
+    tree = Path(__file__).resolve().parents[2] / "models"
+    installed = Path(sys.prefix) / "share" / "hybridvs" / "models"
+    return tree if (tree / "scene.xml").is_file() else installed
+
+
 #: Directory of the project's MJCF parts.
-MODELS_DIR = Path(__file__).resolve().parents[2] / "models"
+MODELS_DIR = _models_dir()
 
 #: Marker colours (name, RGB in 0..1): six hues 60 degrees apart, each channel 0 or 1, so that
 #: lighting on top of the full emission saturates to the same colour (flat, unbiased blobs).
