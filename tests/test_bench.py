@@ -354,3 +354,32 @@ def test_cli_function_runs_a_suite(tmp_path, capsys) -> None:
     assert (out / "report.md").exists()
     with pytest.raises(HybridVSError, match="--address needs --executor ray"):
         cmd_bench(parser.parse_args(["bench", str(path), "--address", "x:1"]))
+
+
+def test_unreachable_arm_pose_is_a_failed_record_not_an_abort() -> None:
+    """A MuJoCo run whose camera pose the UR5 cannot reach is recorded as a failure."""
+    from hybridvs.bench.plan import Chunk, RunSpec, config_hash
+    from hybridvs.bench.suite import SuccessCriteria
+
+    sc = load_scenario(
+        SCEN / "paper_rotation.toml",
+        ('backend="mujoco"', "task.initial.translation_m=[0.0, 0.0, 3.0]", "max_iterations=5"),
+    )
+    crit = SuccessCriteria()
+    run = RunSpec(
+        "t/far/jpc/mujoco/0",
+        "t",
+        "far",
+        "far",
+        None,
+        "jpc",
+        "mujoco",
+        0,
+        sc,
+        PerceptionSpec(),
+        crit,
+        config_hash(sc, PerceptionSpec(), crit),
+    )
+    (rec,) = run_chunk(Chunk("c", (run,)))
+    assert rec["stop_reason"].startswith("not run: camera pose unreachable")
+    assert rec["success"] is False and rec["iterations"] == 0

@@ -7,6 +7,7 @@ and renderer, and it returns plain JSON-ready records.
 
 from __future__ import annotations
 
+import math
 import time
 from typing import Any
 
@@ -15,6 +16,7 @@ import numpy as np
 from hybridvs.bench.perception import PerceivedLaw
 from hybridvs.bench.plan import Chunk, RunSpec
 from hybridvs.config import Scenario
+from hybridvs.errors import BackendError
 from hybridvs.geometry import inv_pose, rotation_angle
 from hybridvs.laws.base import ServoLaw
 from hybridvs.metrics import task_metrics
@@ -67,18 +69,55 @@ def run_parameters(run: RunSpec) -> dict[str, Any]:
     }
 
 
+def not_run_metrics(reason: str) -> dict[str, Any]:
+    """Metrics of a run the backend could not start (e.g. a camera pose the arm cannot reach):
+    a failure with its reason, every measured value NaN."""
+    return {
+        "converged": False,
+        "stop_reason": reason,
+        "iterations": 0,
+        **{
+            k: math.nan
+            for k in (
+                "final_pixel_rms",
+                "final_translation_error_m",
+                "final_rotation_error_deg",
+                "camera_retreat_m",
+                "path_length_m",
+                "path_length_ratio",
+                "max_path_deviation_m",
+                "min_border_margin_px",
+                "max_feature_excursion_px",
+                "max_abs_vz_m_s",
+                "duration_s",
+            )
+        },
+        "features_lost": 0,
+    }
+
+
 def run_chunk(chunk: Chunk) -> list[dict[str, Any]]:
-    """Run the chunk's tasks as one batch; one record per run, in chunk order."""
+    """Run the chunk's tasks as one batch; one record per run, in chunk order.
+
+    A single-run chunk whose backend cannot be built (``BackendError``: an unreachable pose on
+    the arm) gives a failed record with the reason instead of stopping the suite.
+    """
     runs = list(chunk.runs)
     start = time.perf_counter()
-    if runs[0].perception.identity:
-        result = run_scenarios([r.scenario for r in runs])
-    else:
-        result = run_perceived(runs)
+    result = None
+    try:
+        if runs[0].perception.identity:
+            result = run_scenarios([r.scenario for r in runs])
+        else:
+            result = run_perceived(runs)
+    except BackendError as err:
+        if len(runs) > 1:
+            raise
+        failure = not_run_metrics(f"not run: {err}")
     wall = time.perf_counter() - start
     records = []
     for b, run in enumerate(runs):
-        m = task_metrics(result, b)
+        m = failure if result is None else task_metrics(result, b)
         rec: dict[str, Any] = {
             "run_id": run.run_id,
             "config_hash": run.config_hash,
@@ -96,7 +135,7 @@ def run_chunk(chunk: Chunk) -> list[dict[str, Any]]:
         rec.update(m)
         rec["chunk_id"] = chunk.chunk_id
         rec["chunk_runs"] = len(runs)
-        rec["chunk_iterations"] = int(result.iterations.sum())
+        rec["chunk_iterations"] = 0 if result is None else int(result.iterations.sum())
         rec["chunk_wall_time_s"] = wall
         records.append(rec)
     return records
