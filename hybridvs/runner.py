@@ -137,7 +137,8 @@ def stop_reasons(
 
 def pixel_rms(uv: FloatArray, goal_uv: FloatArray) -> FloatArray:
     """RMS over points of the pixel distance ``|uv_k - uv*_k|``: ``(B, N, 2) -> (B,)``."""
-    return np.sqrt(np.mean(np.sum((uv - goal_uv) ** 2, axis=-1), axis=-1))
+    d = uv - goal_uv
+    return np.sqrt((d * d).sum(axis=(-2, -1)) / uv.shape[-2])
 
 
 def measured_pixel_rms(obs: Observation, goal_uv: FloatArray) -> FloatArray:
@@ -204,19 +205,24 @@ def run_loop(
                 goal = model_free.refine_goal(goal)
         out = law.compute(obs.measurement, goal, k * dt)
         rms = pixel_rms(obs.true_uv_px, true_goal_uv)
-        stopping, reason = stop_reasons(scenario, out, measured_pixel_rms(obs, goal_uv), obs.status)
+        if obs.uv_px is obs.true_uv_px and goal is true_goal:
+            meas_rms = rms  # exact measurements of the exact goal: the same number
+        else:
+            meas_rms = measured_pixel_rms(obs, goal_uv)
+        stopping, reason = stop_reasons(scenario, out, meas_rms, obs.status)
         stopping &= active
         if stopping.any() or not active.all():
             twist = np.where((active & ~stopping)[:, None], out.twist, 0.0)
         else:
             twist = out.twist
+        sumsq = (out.error * out.error).sum(axis=-1)
         rec.add(
             time_s=np.full(B, k * dt),
             w_T_c=obs.true_w_T_c,
             c_T_o=obs.true_c_T_o,
             twist=twist,
-            error_norm=np.linalg.norm(out.error, axis=-1),
-            error_sumsquare=np.sum(out.error**2, axis=-1),
+            error_norm=np.sqrt(sumsq),
+            error_sumsquare=sumsq,
             pixel_rms=rms,
             uv_px=obs.true_uv_px,
             uv_meas_px=obs.uv_px,
