@@ -38,6 +38,7 @@ def main() -> None:
             SCENARIO,
             (f'law.name="{law}"', 'backend="ideal"', "max_iterations=200", "stop.threshold=1e-12"),
         )
+        run_scenario(sc)  # warm-up (imports, caches), not timed
         times = []
         for _ in range(args.repeats):
             res = run_scenario(sc)
