@@ -179,7 +179,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"hybridvs: error: {err}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
-        print("hybridvs: interrupted (finished results are kept)", file=sys.stderr)
+        print(
+            "hybridvs: interrupted; finished results are kept (bench: re-run to resume)",
+            file=sys.stderr,
+        )
         return 130
 
 

@@ -90,18 +90,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m hybridvs.bench``: the ``bench`` sub-command on its own."""
-    parser = argparse.ArgumentParser(prog="hybridvs")
-    add_bench_parser(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(["bench", *(sys.argv[1:] if argv is None else argv)])
-    try:
-        return args.func(args)
-    except HybridVSError as err:
-        print(f"hybridvs: error: {err}", file=sys.stderr)
-        return EXIT_USAGE
-    except KeyboardInterrupt:
-        print("hybridvs: interrupted; finished runs are saved, re-run to resume", file=sys.stderr)
-        return 130
+    """``python -m hybridvs.bench ARGS``: the same as ``hybridvs bench ARGS``."""
+    from hybridvs.cli import main as hybridvs_main
+
+    return hybridvs_main(["bench", *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":
