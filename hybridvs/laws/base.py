@@ -13,6 +13,7 @@ leading batch axis ``B``.
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -152,7 +153,7 @@ def zero_where_not(ok: BoolArray, *arrays: FloatArray) -> tuple[FloatArray, ...]
     )
 
 
-class ServoLaw:
+class ServoLaw(ABC):
     """Base class: subclasses implement :meth:`error_and_jacobian`.
 
     Attributes:
@@ -167,16 +168,16 @@ class ServoLaw:
     def __init__(self, cfg: LawConfig) -> None:
         self.cfg = cfg
 
+    @abstractmethod
     def error_and_jacobian(
         self, meas: Measurement, goal: Goal, t: float
-    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, BoolArray]:
+    ) -> tuple[FloatArray, FloatArray, FloatArray | None, tuple[float, float], BoolArray]:
         """Return ``(e, J, row_weights, weights_2d_3d, ok)``.
 
         ``e (B, m)`` and ``J (B, m, 6)`` are finite (masked rows set to zero);
         ``row_weights (m,)`` multiplies the rows before solving (``None``: all ones);
         ``weights_2d_3d = (lambda1, lambda2)`` for the record.
         """
-        raise NotImplementedError  # abstract
 
     def compute(self, meas: Measurement, goal: Goal, t: float = 0.0) -> LawOutput:
         """Evaluate the law at time ``t`` (s)."""
