@@ -53,3 +53,18 @@ def test_mujoco_run_logs_joint_states(tmp_path):
     header = (out / "trajectory.csv").read_text().splitlines()[0].split(",")
     for col in ("q0", "q5", "dq0", "detected", "pose_err_mm", "pose_err_deg"):
         assert col in header
+
+
+@pytest.mark.slow
+def test_mujoco_runs_are_deterministic():
+    over = (
+        'law.name="jpc-mf"',
+        'backend="mujoco"',
+        "max_iterations=25",
+        "model_free.odometry_linear_std_m_s=0.01",
+    )
+    a = run_scenario(load_scenario(TASKS[1], over))
+    b = run_scenario(load_scenario(TASKS[1], over))
+    c = run_scenario(load_scenario(TASKS[1], (*over, "seed=5")))
+    assert (a.w_T_c == b.w_T_c).all() and (a.twist == b.twist).all()
+    assert not (a.twist == c.twist).all()  # the odometry noise follows the seed
