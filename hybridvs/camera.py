@@ -9,6 +9,7 @@ OpenCV, so the image covers ``u in [-0.5, width - 0.5]``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -49,31 +50,33 @@ class Intrinsics:
         return float(np.rad2deg(2.0 * np.arctan(self.height / (2.0 * self.fy))))
 
     def to_pixels(self, xy: ArrayLike) -> FloatArray:
-        """Normalized coordinates ``(..., 2)`` to pixels ``(..., 2)``."""
-        xy = np.asarray(xy, dtype=float)
-        return np.stack([self.fx * xy[..., 0] + self.cx, self.fy * xy[..., 1] + self.cy], axis=-1)
+        """Normalized coordinates ``(..., 2)`` to pixels ``(..., 2)``: ``[fx x + cx, fy y + cy]``."""
+        return np.asarray(xy, dtype=float) * self._f + self._c
 
     def to_normalized(self, uv: ArrayLike) -> FloatArray:
-        """Pixels ``(..., 2)`` to normalized coordinates ``(..., 2)``."""
-        uv = np.asarray(uv, dtype=float)
-        return np.stack(
-            [(uv[..., 0] - self.cx) / self.fx, (uv[..., 1] - self.cy) / self.fy], axis=-1
-        )
+        """Pixels ``(..., 2)`` to normalized coordinates ``(..., 2)``: ``[(u - cx) / fx, ...]``."""
+        return (np.asarray(uv, dtype=float) - self._c) / self._f
 
     def border_margin(self, uv: ArrayLike) -> FloatArray:
         """Signed distance in pixels from each point to the nearest image border.
 
-        Positive inside the image ``[-0.5, w - 0.5] x [-0.5, h - 0.5]``, negative outside.
+        Positive inside the image ``[-0.5, w - 0.5] x [-0.5, h - 0.5]``, negative outside:
+        ``min(u + 0.5, w - 0.5 - u, v + 0.5, h - 0.5 - v)``.
         """
         uv = np.asarray(uv, dtype=float)
-        return np.minimum.reduce(
-            [
-                uv[..., 0] + 0.5,
-                self.width - 0.5 - uv[..., 0],
-                uv[..., 1] + 0.5,
-                self.height - 0.5 - uv[..., 1],
-            ]
-        )
+        return np.minimum(uv + 0.5, self._far - uv).min(axis=-1)
+
+    @cached_property
+    def _f(self) -> FloatArray:
+        return np.array([self.fx, self.fy])
+
+    @cached_property
+    def _c(self) -> FloatArray:
+        return np.array([self.cx, self.cy])
+
+    @cached_property
+    def _far(self) -> FloatArray:
+        return np.array([self.width - 0.5, self.height - 0.5])
 
 
 def project(points_c: ArrayLike) -> tuple[FloatArray, FloatArray]:
@@ -88,8 +91,9 @@ def project(points_c: ArrayLike) -> tuple[FloatArray, FloatArray]:
     """
     p = np.asarray(points_c, dtype=float)
     Z = p[..., 2]
+    in_front = Z > 0
+    if in_front.all():
+        return p[..., :2] / Z[..., None], Z
     with np.errstate(divide="ignore", invalid="ignore"):
         xy = p[..., :2] / Z[..., None]
-    if not (Z > 0).all():
-        xy = np.where((Z > 0)[..., None], xy, np.nan)
-    return xy, Z
+    return np.where(in_front[..., None], xy, np.nan), Z

@@ -45,8 +45,9 @@ def skew(v: ArrayLike) -> FloatArray:
 
 
 _I3 = np.eye(3)
-_VEE_ROWS = np.array([2, 0, 1])
-_VEE_COLS = np.array([1, 2, 0])
+#: Flat (row-major) indices of ``vee(R - R^T) = R[_VEE_PLUS] - R[_VEE_MINUS]``.
+_VEE_PLUS = np.array([7, 2, 3])
+_VEE_MINUS = np.array([5, 6, 1])
 
 
 def sinc(x: ArrayLike) -> FloatArray:
@@ -56,6 +57,12 @@ def sinc(x: ArrayLike) -> FloatArray:
     ``|x|`` (which changes no representable ``|x| > 1e-284``) makes ``x = 0`` give exactly 1.
     """
     xs = np.abs(np.asarray(x, dtype=float)) + 1e-300
+    return np.sin(xs) / xs
+
+
+def sinc_nonneg(x: FloatArray) -> FloatArray:
+    """:func:`sinc` of an array known to be ``>= 0`` (no absolute value, same result)."""
+    xs = x + 1e-300
     return np.sin(xs) / xs
 
 
@@ -69,8 +76,9 @@ def _so3_coeffs(theta: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     ``a`` and ``b`` are evaluated in forms free of cancellation; ``c`` uses its Taylor expansion
     ``1/6 - t^2/120`` below ``1e-3`` rad.
     """
-    a = sinc(theta)
-    b = 0.5 * sinc(0.5 * theta) ** 2
+    a = sinc_nonneg(theta)
+    h = sinc_nonneg(0.5 * theta)
+    b = 0.5 * (h * h)
     t2 = theta * theta
     if theta.min(initial=1.0) > 1e-3:
         c = (1.0 - a) / t2
@@ -114,15 +122,15 @@ def log3(R: ArrayLike) -> FloatArray:
         Theta-u vectors, shape ``(..., 3)``.
     """
     R = np.asarray(R, dtype=float)
-    A = R - np.swapaxes(R, -1, -2)
-    vee = A[..., _VEE_ROWS, _VEE_COLS]  # [R21 - R12, R02 - R20, R10 - R01]
+    Rf = R.reshape(*R.shape[:-2], 9)  # row-major entries R00 R01 R02 R10 ... R22
+    vee = Rf[..., _VEE_PLUS] - Rf[..., _VEE_MINUS]  # [R21 - R12, R02 - R20, R10 - R01]
     s = 0.5 * _norm3(vee)
-    c = 0.5 * (np.trace(R, axis1=-2, axis2=-1) - 1.0)
+    c = 0.5 * (Rf[..., 0] + Rf[..., 4] + Rf[..., 8] - 1.0)
     theta = np.arctan2(s, c)
     # Regular branch: theta_u = theta / (2 sin theta) * vee.
-    out = vee * (0.5 / sinc(theta))[..., None]
+    out = vee * (0.5 / sinc_nonneg(theta))[..., None]
     near_pi = (1.0 + c) < 1e-4
-    if np.any(near_pi):
+    if near_pi.any():
         out = np.where(near_pi[..., None], _log3_near_pi(R, c, theta, vee), out)
     return out
 
@@ -167,14 +175,13 @@ def exp6(xi: ArrayLike) -> FloatArray:
     """
     xi = np.asarray(xi, dtype=float)
     w = xi[..., 3:]
-    a, b, c = _so3_coeffs(_norm3(w))
+    a, b, c = _so3_coeffs(_norm3(w)[..., None, None])  # each (..., 1, 1)
     K = skew(w)
     K2 = K @ K
-    bK = b[..., None, None] * K
+    bK = b * K
     out = np.zeros((*xi.shape[:-1], 4, 4))
-    out[..., :3, :3] = a[..., None, None] * K + b[..., None, None] * K2 + _I3
-    V = c[..., None, None] * K2 + bK + _I3
-    out[..., :3, 3:] = V @ xi[..., :3, None]
+    out[..., :3, :3] = a * K + b * K2 + _I3
+    out[..., :3, 3] = ((c * K2 + bK + _I3) @ xi[..., :3, None])[..., 0]
     out[..., 3, 3] = 1.0
     return out
 

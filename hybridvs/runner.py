@@ -116,22 +116,26 @@ def stop_satisfied(scenario: Scenario, out: LawOutput, pixel_rms: FloatArray) ->
 
 def stop_reasons(
     scenario: Scenario, out: LawOutput, rms: FloatArray, status: NDArray[np.str_] | None
-) -> tuple[NDArray[np.bool_], NDArray[np.object_]]:
+) -> tuple[NDArray[np.bool_], NDArray[np.object_] | None]:
     """``(stopping (B,), reason (B,))``, first match of: converged, features lost (when the
-    scenario stops on loss), a backend fault, a non-finite command."""
+    scenario stops on loss), a backend fault, a non-finite command. ``reason`` is ``None``
+    when no task stops."""
     conditions = [(stop_satisfied(scenario, out, rms), CONVERGED)]
-    if scenario.stop.on_feature_loss == "stop":
+    if scenario.stop.on_feature_loss == "stop" and not out.ok.all():
         conditions.append((~out.ok, FEATURES_LOST))
     if status is not None:
         conditions.append((status != "", None))
-    conditions.append((~np.isfinite(out.twist).all(axis=-1), NOT_FINITE))
-    stopping = conditions[0][0].copy()
+    finite = np.isfinite(out.twist).all(axis=-1)
+    if not finite.all():
+        conditions.append((~finite, NOT_FINITE))
+    stopping = conditions[0][0]
     for cond, _ in conditions[1:]:
-        stopping |= cond
+        stopping = stopping | cond
+    if not stopping.any():
+        return stopping, None
     reason = np.full(len(rms), "", dtype=object)
-    if stopping.any():
-        for cond, label in reversed(conditions):  # the first condition wins
-            reason[cond] = status[cond] if label is None else label
+    for cond, label in reversed(conditions):  # the first condition wins
+        reason[cond] = status[cond] if label is None else label
     return stopping, reason
 
 
@@ -190,6 +194,8 @@ def run_loop(
     active = np.ones(B, dtype=bool)
     iterations = np.zeros(B, dtype=np.int64)
     reasons = np.full(B, MAX_ITERATIONS, dtype=object)
+    all_active = True
+    times: list[float] = []
     w_T_o = None
     twist = None
     start = time.perf_counter()
@@ -210,14 +216,15 @@ def run_loop(
         else:
             meas_rms = measured_pixel_rms(obs, goal_uv)
         stopping, reason = stop_reasons(scenario, out, meas_rms, obs.status)
-        stopping &= active
-        if stopping.any() or not active.all():
+        all_active = all_active and bool(active.all())
+        if reason is not None or not all_active:
+            stopping &= active
             twist = np.where((active & ~stopping)[:, None], out.twist, 0.0)
         else:
             twist = out.twist
         sumsq = (out.error * out.error).sum(axis=-1)
+        times.append(k * dt)
         rec.add(
-            time_s=np.full(B, k * dt),
             w_T_c=obs.true_w_T_c,
             c_T_o=obs.true_c_T_o,
             twist=twist,
@@ -236,18 +243,19 @@ def run_loop(
         for key, v in obs.extras.items():
             rec.add(**{f"extra:{key}": np.array(v, copy=True)})
         iterations += active
-        reasons[stopping] = reason[stopping]
-        active &= ~stopping
+        if reason is not None:
+            reasons[stopping] = reason[stopping]
+            active &= ~stopping
         if on_iteration is not None:
             on_iteration(k, obs, out)
-        if not active.any():
+        if reason is not None and not active.any():
             break
         backend.apply(twist, dt)
     wall = time.perf_counter() - start
     w_T_o = np.broadcast_to(np.eye(4), (B, 4, 4)) if w_T_o is None else w_T_o
     S = rec.stacked
     return RunResult(
-        time_s=S("time_s")[:, 0],
+        time_s=np.array(times),
         w_T_c=S("w_T_c"),
         c_T_o=S("c_T_o"),
         twist=S("twist"),

@@ -59,7 +59,6 @@ class IdealCamera:
         in_front = Z > 0
         in_image = in_front & (self.intrinsics.border_margin(uv) >= 0)
         measured = in_image if self.clip_to_image else in_front
-        enough = measured.sum(axis=-1) >= MIN_PNP_POINTS
         if self.pixel_std_px > 0:
             noise = np.stack([r.normal(0.0, self.pixel_std_px, uv.shape[1:]) for r in self._rngs])
             uv_meas = np.where(measured[..., None], uv + noise, np.nan)
@@ -83,6 +82,7 @@ class IdealCamera:
         else:
             uv_meas = np.where(measured[..., None], uv, np.nan)
             xy_meas = np.where(measured[..., None], xy, np.nan)
+            enough = measured.sum(axis=-1) >= MIN_PNP_POINTS
             pose = np.where(enough[:, None, None], c_T_o, np.nan)
             depth = Z
         meas = Measurement(xy=xy_meas, measured=measured, depth=depth, c_T_o=pose)
@@ -91,7 +91,7 @@ class IdealCamera:
             uv_px=uv_meas,
             true_uv_px=uv,
             in_image=in_image,
-            true_w_T_c=self.w_T_c.copy(),
+            true_w_T_c=self.w_T_c,  # apply() rebinds, never mutates, w_T_c
             true_c_T_o=c_T_o,
         )
 

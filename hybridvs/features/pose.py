@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from hybridvs.geometry import log3, sinc, skew
+from hybridvs.geometry import log3, sinc_nonneg, skew
 
 FloatArray = NDArray[np.float64]
 _I3 = np.eye(3)
@@ -33,20 +33,22 @@ def thetau_interaction(theta_u: ArrayLike) -> FloatArray:
         ``omega = -lambda * theta_u``).
     """
     w = np.asarray(theta_u, dtype=float)
-    t2 = (w * w).sum(axis=-1)
+    t2 = (w * w).sum(axis=-1)[..., None, None]
     theta = np.sqrt(t2)
     K = skew(w)  # theta [u]x
     # With K = theta [u]x: L_w = I + K / 2 + d K^2, d = (1 - sinc(t) / sinc^2(t/2)) / t^2,
     # whose series is 1/12 + t^2/720 (used below 1e-3 rad, where the formula cancels).
     if theta.min(initial=1.0) > 1e-3:
-        d = (1.0 - sinc(theta) / sinc(0.5 * theta) ** 2) / t2
+        h = sinc_nonneg(0.5 * theta)
+        d = (1.0 - sinc_nonneg(theta) / (h * h)) / t2
     else:
         # Same arithmetic as the branch above wherever theta >= 1e-3, so a task's value does
         # not depend on the other tasks of its batch.
         ts = np.maximum(theta, 1e-3)
-        d_formula = (1.0 - sinc(ts) / sinc(0.5 * ts) ** 2) / np.maximum(t2, 1e-6)
+        h = sinc_nonneg(0.5 * ts)
+        d_formula = (1.0 - sinc_nonneg(ts) / (h * h)) / np.maximum(t2, 1e-6)
         d = np.where(theta < 1e-3, 1.0 / 12.0 + t2 / 720.0, d_formula)
-    return _I3 + 0.5 * K + d[..., None, None] * (K @ K)
+    return _I3 + 0.5 * K + d * (K @ K)
 
 
 def pose_features_cdc(cd_T_c: ArrayLike) -> FloatArray:

@@ -33,6 +33,7 @@ from hybridvs.laws.base import (
 from hybridvs.laws.linalg import pinv_solve
 
 MIN_POINTS = 4
+_I6 = np.eye(6)
 
 
 def hybrid_weights(cfg: WeightsConfig, t: float) -> tuple[float, float]:
@@ -62,7 +63,7 @@ class Hybrid(ServoLaw):
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Model-based pose part: ``(e_p (B, 6), J_p (B, 6, 6), J_p* (B, 6, 6))``."""
         cdc = current_to_desired(meas, goal)
-        eye = np.broadcast_to(np.eye(6), (len(cdc), 6, 6))
+        eye = np.broadcast_to(_I6, (len(cdc), 6, 6))
         s = pose_features_cdc(cdc)
         return s, pose_interaction_cdc(cdc, s[..., 3:]), eye
 
