@@ -50,7 +50,7 @@ class Intrinsics:
         return float(np.rad2deg(2.0 * np.arctan(self.height / (2.0 * self.fy))))
 
     def to_pixels(self, xy: ArrayLike) -> FloatArray:
-        """Normalized coordinates ``(..., 2)`` to pixels ``(..., 2)``: ``[fx x + cx, fy y + cy]``."""
+        """Normalized coordinates ``(..., 2)`` to pixels: ``[fx x + cx, fy y + cy]``."""
         return np.asarray(xy, dtype=float) * self._f + self._c
 
     def to_normalized(self, uv: ArrayLike) -> FloatArray:
