@@ -32,6 +32,7 @@ from hybridvs.errors import BackendError
 
 FloatArray = NDArray[np.float64]
 
+
 def _models_dir() -> Path:
     """The project's MJCF parts: ``models/`` of the source tree (editable install), else the
     copy a wheel installs under ``<prefix>/share/hybridvs/models``."""
