@@ -8,21 +8,22 @@ Conventions (see ``shared/CONVENTIONS.md``):
 * A twist ``v = [vx, vy, vz, wx, wy, wz]`` is linear first, expressed in the moving (body) frame.
 
 Every function accepts arrays with arbitrary leading batch dimensions ``(...)`` so that the
-servo laws can run many tasks at once. The formulas are the closed forms of Pinocchio's
-``exp3/log3/exp6`` (and ViSP's ``vpExponentialMap::direct``); ``tests/test_geometry.py`` checks
-them against Pinocchio to 1e-12.
+servo laws can run many tasks at once. The exponential and logarithm maps are Pinocchio's
+(``exp3/log3/Jlog3/exp6/log6``, C++, about 0.5 us a call), applied task by task so that a task's
+result does not depend on its batch; the rest is numpy.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
+import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from hybridvs.errors import GeometryError
 
 FloatArray = NDArray[np.float64]
-
-_SMALL = 1e-8
 
 #: Linear map from ``v`` to the 9 entries of ``[v]x`` (row-major): ``vec([v]x) = v @ _SKEW``.
 _SKEW = np.zeros((3, 9))
@@ -44,54 +45,25 @@ def skew(v: ArrayLike) -> FloatArray:
     return (v @ _SKEW).reshape(*v.shape[:-1], 3, 3)
 
 
-_I3 = np.eye(3)
-#: Flat (row-major) indices of ``vee(R - R^T) = R[_VEE_PLUS] - R[_VEE_MINUS]``.
-_VEE_PLUS = np.array([7, 2, 3])
-_VEE_MINUS = np.array([5, 6, 1])
+def _each(fn: Callable[[FloatArray], ArrayLike], a: ArrayLike, core: int, out: tuple[int, ...]):
+    """Apply ``fn`` to each trailing block of ``a`` (its last ``core`` axes), over any batch.
 
-
-def sinc(x: ArrayLike) -> FloatArray:
-    """Unnormalised sinc, ``sin(x) / x`` with ``sinc(0) = 1`` (ViSP's ``vpMath::sinc``).
-
-    ``sin(x) / x`` is accurate for every ``x != 0`` in floating point; adding ``1e-300`` to
-    ``|x|`` (which changes no representable ``|x| > 1e-284``) makes ``x = 0`` give exactly 1.
+    Every block is mapped on its own, so a task's result never depends on the rest of its
+    batch (batched runs equal single runs, bit for bit).
     """
-    xs = np.abs(np.asarray(x, dtype=float)) + 1e-300
-    return np.sin(xs) / xs
-
-
-def sinc_nonneg(x: FloatArray) -> FloatArray:
-    """:func:`sinc` of an array known to be ``>= 0`` (no absolute value, same result)."""
-    xs = x + 1e-300
-    return np.sin(xs) / xs
-
-
-def _norm3(v: FloatArray) -> FloatArray:
-    return np.sqrt((v * v).sum(axis=-1))
-
-
-def _so3_coeffs(theta: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """``a = sin t / t``, ``b = (1 - cos t) / t^2 = sinc(t/2)^2 / 2``, ``c = (1 - a) / t^2``.
-
-    ``a`` and ``b`` are evaluated in forms free of cancellation; ``c`` uses its Taylor expansion
-    ``1/6 - t^2/120`` below ``1e-3`` rad.
-    """
-    a = sinc_nonneg(theta)
-    h = sinc_nonneg(0.5 * theta)
-    b = 0.5 * (h * h)
-    t2 = theta * theta
-    if theta.min(initial=1.0) > 1e-3:
-        c = (1.0 - a) / t2
-    else:
-        # Same arithmetic as the branch above wherever theta >= 1e-3 (batch-independent).
-        c = np.where(theta < 1e-3, 1.0 / 6.0 - t2 / 120.0, (1.0 - a) / np.maximum(t2, 1e-6))
-    return a, b, c
+    a = np.asarray(a, dtype=float)
+    batch = a.shape[: a.ndim - core]
+    flat = a.reshape(-1, *a.shape[a.ndim - core :])
+    res = np.empty((len(flat), *out))
+    for i in range(len(flat)):
+        res[i] = fn(flat[i])
+    return res.reshape(*batch, *out)
 
 
 def exp3(theta_u: ArrayLike) -> FloatArray:
-    """Rotation matrix of a theta-u vector (Rodrigues).
+    """Rotation matrix of a theta-u vector (Rodrigues, ``pinocchio.exp3``).
 
-    ``R = cos t I + sinc(t) [w]x + (1 - cos t) / t^2 w w^T`` with ``w = theta * u``, ``t = |w|``.
+    ``R = I + sinc(t) [w]x + (1 - cos t) / t^2 [w]x^2`` with ``w = theta * u``, ``t = |w|``.
 
     Args:
         theta_u: Rotation vectors, shape ``(..., 3)``.
@@ -99,21 +71,15 @@ def exp3(theta_u: ArrayLike) -> FloatArray:
     Returns:
         Rotation matrices, shape ``(..., 3, 3)``.
     """
-    w = np.asarray(theta_u, dtype=float)
-    theta = _norm3(w)
-    a = sinc(theta)
-    b = 0.5 * sinc(0.5 * theta) ** 2
-    R = (a[..., None, None] * skew(w)) + b[..., None, None] * (w[..., :, None] * w[..., None, :])
-    R += np.cos(theta)[..., None, None] * np.eye(3)
-    return R
+    return _each(pin.exp3, theta_u, 1, (3, 3))
 
 
 def log3(R: ArrayLike) -> FloatArray:
-    """Theta-u vector of a rotation matrix, ``theta in [0, pi]``.
+    """Theta-u vector of a rotation matrix, ``theta in [0, pi]`` (``pinocchio.log3``).
 
-    Uses ``theta = atan2(|vee(R - R^T)| / 2, (tr R - 1) / 2)``, exact to machine precision for
-    small angles; near ``theta = pi`` the axis is read from the symmetric part
-    ``(R + R^T) / 2 - cos(theta) I = (1 - cos theta) u u^T`` (see :func:`_log3_near_pi`).
+    ``theta = acos((tr R - 1) / 2)`` and ``theta_u = theta / (2 sin theta) vee(R - R^T)``;
+    Pinocchio switches to series near ``theta = 0`` and reads the axis from the symmetric part
+    ``(R + R^T) / 2 - cos(theta) I = (1 - cos theta) u u^T`` near ``theta = pi``.
 
     Args:
         R: Rotation matrices, shape ``(..., 3, 3)``.
@@ -121,51 +87,32 @@ def log3(R: ArrayLike) -> FloatArray:
     Returns:
         Theta-u vectors, shape ``(..., 3)``.
     """
-    R = np.asarray(R, dtype=float)
-    Rf = R.reshape(*R.shape[:-2], 9)  # row-major entries R00 R01 R02 R10 ... R22
-    vee = Rf[..., _VEE_PLUS] - Rf[..., _VEE_MINUS]  # [R21 - R12, R02 - R20, R10 - R01]
-    s = 0.5 * _norm3(vee)
-    c = 0.5 * (Rf[..., 0] + Rf[..., 4] + Rf[..., 8] - 1.0)
-    theta = np.arctan2(s, c)
-    # Regular branch: theta_u = theta / (2 sin theta) * vee.
-    out = vee * (0.5 / sinc_nonneg(theta))[..., None]
-    near_pi = (1.0 + c) < 1e-4
-    if near_pi.any():
-        out = np.where(near_pi[..., None], _log3_near_pi(R, c, theta, vee), out)
-    return out
+    return _each(pin.log3, R, 2, (3,))
 
 
-def _log3_near_pi(R: FloatArray, c: FloatArray, theta: FloatArray, vee: FloatArray) -> FloatArray:
-    """Near ``theta = pi``: ``(R + R^T)/2 - cos(theta) I = (1 - cos theta) u u^T``; the axis is
-    the column of the largest diagonal entry, its sign fixed by ``vee(R - R^T)``."""
-    B = 0.5 * (R + np.swapaxes(R, -1, -2)) - c[..., None, None] * np.eye(3)
-    B = B / np.maximum(1.0 - c, _SMALL)[..., None, None]
-    diag = np.diagonal(B, axis1=-2, axis2=-1)
-    k = np.argmax(diag, axis=-1)
-    col = np.take_along_axis(B, k[..., None, None].repeat(3, axis=-1), axis=-2)[..., 0, :]
-    u = col / np.sqrt(np.maximum(np.take_along_axis(diag, k[..., None], axis=-1), _SMALL))
-    sign = np.sign(np.sum(u * vee, axis=-1))
-    sign = np.where(sign == 0.0, 1.0, sign)
-    return (sign * theta)[..., None] * u
+def log3_jacobian(R: ArrayLike) -> FloatArray:
+    """``J = d log3(R exp3(dw)) / d dw`` at ``dw = 0`` (``pinocchio.Jlog3``).
 
+    For ``theta_u = log3(R)``, ``theta``, ``[u]x``:
+    ``J = I + (theta / 2) [u]x + (1 - sinc(theta) / sinc^2(theta / 2)) [u]x^2``, so that
+    ``d theta_u / dt = J omega`` when ``dR/dt = R [omega]x``.
 
-def left_jacobian3(theta_u: ArrayLike) -> FloatArray:
-    """SO(3) left Jacobian ``V = I + (1 - cos t)/t^2 [w]x + (t - sin t)/t^3 [w]x^2``.
+    Args:
+        R: Rotation matrices ``(..., 3, 3)``.
 
-    It maps a body twist's linear part to the translation of ``exp6`` (see :func:`exp6`).
+    Returns:
+        ``(..., 3, 3)``.
     """
-    w = np.asarray(theta_u, dtype=float)
-    _, b, c = _so3_coeffs(_norm3(w))
-    K = skew(w)
-    return np.eye(3) + b[..., None, None] * K + c[..., None, None] * (K @ K)
+    return _each(pin.Jlog3, R, 2, (3, 3))
 
 
 def exp6(xi: ArrayLike) -> FloatArray:
-    """SE(3) exponential of a twist ``xi = [v, w]`` (linear first).
+    """SE(3) exponential of a twist ``xi = [v, w]`` (linear first, ``pinocchio.exp6``).
 
-    ``exp6(xi) = [[exp3(w), V(w) v], [0, 1]]`` with ``V`` the left Jacobian of SO(3). Applied on
-    the right, ``T @ exp6(v * dt)`` moves frame ``T`` by the body twist ``v`` held for ``dt``,
-    which is what ViSP's ``vpSimulatorCamera`` does.
+    ``exp6(xi) = [[exp3(w), V(w) v], [0, 1]]`` with ``V = I + (1 - cos t)/t^2 [w]x +
+    (t - sin t)/t^3 [w]x^2`` the left Jacobian of SO(3). Applied on the right,
+    ``T @ exp6(v * dt)`` moves frame ``T`` by the body twist ``v`` held for ``dt``, which is what
+    ViSP's ``vpSimulatorCamera`` does (``vpExponentialMap::direct``).
 
     Args:
         xi: Twists, shape ``(..., 6)``.
@@ -173,25 +120,12 @@ def exp6(xi: ArrayLike) -> FloatArray:
     Returns:
         Homogeneous transforms, shape ``(..., 4, 4)``.
     """
-    xi = np.asarray(xi, dtype=float)
-    w = xi[..., 3:]
-    a, b, c = _so3_coeffs(_norm3(w)[..., None, None])  # each (..., 1, 1)
-    K = skew(w)
-    K2 = K @ K
-    bK = b * K
-    out = np.zeros((*xi.shape[:-1], 4, 4))
-    out[..., :3, :3] = a * K + b * K2 + _I3
-    out[..., :3, 3] = ((c * K2 + bK + _I3) @ xi[..., :3, None])[..., 0]
-    out[..., 3, 3] = 1.0
-    return out
+    return _each(lambda x: pin.exp6(x).homogeneous, xi, 1, (4, 4))
 
 
 def log6(T: ArrayLike) -> FloatArray:
-    """SE(3) logarithm, inverse of :func:`exp6`: returns ``[V(w)^-1 t, w]``."""
-    T = np.asarray(T, dtype=float)
-    w = log3(T[..., :3, :3])
-    v = np.linalg.solve(left_jacobian3(w), T[..., :3, 3][..., None])[..., 0]
-    return np.concatenate([v, w], axis=-1)
+    """SE(3) logarithm, inverse of :func:`exp6`: ``[V(w)^-1 t, w]`` (``pinocchio.log6``)."""
+    return _each(lambda M: pin.log6(M).vector, T, 2, (6,))
 
 
 def make_pose(R: ArrayLike, t: ArrayLike) -> FloatArray:

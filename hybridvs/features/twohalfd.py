@@ -14,8 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from hybridvs.features.points import point_interaction
-from hybridvs.features.pose import thetau_interaction
-from hybridvs.geometry import log3
+from hybridvs.geometry import log3, log3_jacobian
 
 FloatArray = NDArray[np.float64]
 
@@ -36,15 +35,8 @@ def twohalfd_features(
     return np.concatenate([xy, logz[..., None], log3(cd_R_c)], axis=-1)
 
 
-def twohalfd_interaction(
-    xy: ArrayLike, Z: ArrayLike, cd_R_c: ArrayLike, theta_u: ArrayLike | None = None
-) -> FloatArray:
-    """Interaction matrix ``(..., 6, 6)`` of :func:`twohalfd_features`.
-
-    Args:
-        xy, Z, cd_R_c: As in :func:`twohalfd_features`.
-        theta_u: ``theta_u(cd_R_c)`` if already computed (saves a logarithm).
-    """
+def twohalfd_interaction(xy: ArrayLike, Z: ArrayLike, cd_R_c: ArrayLike) -> FloatArray:
+    """Interaction matrix ``(..., 6, 6)`` of :func:`twohalfd_features`."""
     xy = np.asarray(xy, dtype=float)
     Z = np.asarray(Z, dtype=float)
     x = xy[..., 0]
@@ -54,5 +46,5 @@ def twohalfd_interaction(
     L[..., 2, 2] = -1.0 / Z
     L[..., 2, 3] = -y
     L[..., 2, 4] = x
-    L[..., 3:, 3:] = thetau_interaction(log3(cd_R_c) if theta_u is None else theta_u)
+    L[..., 3:, 3:] = log3_jacobian(cd_R_c)
     return L

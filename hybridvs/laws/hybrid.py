@@ -65,7 +65,7 @@ class Hybrid(ServoLaw):
         cdc = current_to_desired(meas, goal)
         eye = np.broadcast_to(_I6, (len(cdc), 6, 6))
         s = pose_features_cdc(cdc)
-        return s, pose_interaction_cdc(cdc, s[..., 3:]), eye
+        return s, pose_interaction_cdc(cdc), eye
 
     def error_and_jacobian(self, meas: Measurement, goal: Goal, t: float):
         ok = meas.has_pose

@@ -43,7 +43,7 @@ from hybridvs.features.pose import (
     pose_interaction_cdc,
     thetau_interaction,
 )
-from hybridvs.geometry import inv_pose, log3
+from hybridvs.geometry import inv_pose, log3, log3_jacobian
 from hybridvs.laws import hybrid
 from hybridvs.laws.base import Goal, Measurement, ServoLaw, zero_where_not
 
@@ -91,9 +91,9 @@ def model_free_pose_error(
         J[:, 3:, 3:] = thetau_interaction(tu)
         Js[:, 3:, 3:] = thetau_interaction(tud)
     else:
-        tu = log3(np.swapaxes(Rd, -1, -2) @ R)
-        e[:, 3:] = tu
-        J[:, 3:, 3:] = thetau_interaction(tu)
+        cdR = np.swapaxes(Rd, -1, -2) @ R
+        e[:, 3:] = log3(cdR)
+        J[:, 3:, 3:] = log3_jacobian(cdR)
         Js[:, 3:, 3:] = np.eye(3)
     return e, J, Js
 
@@ -153,5 +153,5 @@ class PBVSModelFree(ServoLaw):
         c0cd = np.where(ok[:, None, None], goal.c0_T_cd if goal.c0_T_cd is not None else eye, eye)
         cdc = inv_pose(c0cd) @ c0c
         e = pose_features_cdc(cdc)
-        e, J = zero_where_not(ok, e, pose_interaction_cdc(cdc, e[..., 3:]))
+        e, J = zero_where_not(ok, e, pose_interaction_cdc(cdc))
         return e, J, None, (1.0, 1.0), ok

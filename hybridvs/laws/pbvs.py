@@ -17,10 +17,9 @@ import numpy as np
 from hybridvs.features.pose import (
     pose_features_cdc,
     pose_interaction_cdc,
-    thetau_interaction,
     translation_cto_interaction,
 )
-from hybridvs.geometry import log3
+from hybridvs.geometry import log3, log3_jacobian
 from hybridvs.laws.base import Goal, Measurement, ServoLaw, current_to_desired, zero_where_not
 
 MIN_POINTS = 4  # pose estimation
@@ -34,13 +33,13 @@ class PBVS(ServoLaw):
         cdc = current_to_desired(meas, goal)
         if self.cfg.pbvs.translation == "cd_t_c":
             e = pose_features_cdc(cdc)
-            J = pose_interaction_cdc(cdc, e[..., 3:])
+            J = pose_interaction_cdc(cdc)
         else:
             tu = log3(cdc[..., :3, :3])
             c_t_o = meas.c_T_o[..., :3, 3]
             e = np.concatenate([c_t_o - goal.cd_T_o[..., :3, 3], tu], axis=-1)
             J = np.zeros((*e.shape[:-1], 6, 6))
             J[..., :3, :] = translation_cto_interaction(c_t_o)
-            J[..., 3:, 3:] = thetau_interaction(tu)
+            J[..., 3:, 3:] = log3_jacobian(cdc[..., :3, :3])
         e, J = zero_where_not(ok, e, J)
         return e, J, None, (1.0, 1.0), ok

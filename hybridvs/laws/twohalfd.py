@@ -26,6 +26,6 @@ class TwoHalfD(ServoLaw):
         s = twohalfd_features(meas.xy[:, k], meas.depth[:, k], goal.depth[:, k], cdR)
         s_star = np.zeros_like(s)
         s_star[:, :2] = goal.xy[:, k]
-        J = twohalfd_interaction(meas.xy[:, k], meas.depth[:, k], cdR, s[:, 3:])
+        J = twohalfd_interaction(meas.xy[:, k], meas.depth[:, k], cdR)
         e, J = zero_where_not(ok, s - s_star, J)
         return e, J, None, (1.0, 1.0), ok
