@@ -223,6 +223,44 @@ def test_quick_suite_runs_reports_and_resumes(tmp_path) -> None:
     assert len(ResultStore(out).load()) == n
 
 
+GROUPED = f"""
+name = "grouped"
+scenario = "{(SCEN / "paper_general.toml").as_posix()}"
+laws = ["jpc"]
+backends = ["ideal"]
+set = ["max_iterations=400"]
+
+[success]
+max_translation_error_m = 0.01
+max_rotation_error_deg = 1.0
+""" + "".join(
+    f"""
+[[cases]]
+name = "noise={sigma}"
+group = "noise"
+level = {sigma}
+label = "pixel noise std (px)"
+random = {{ n = 2, seed = 60, max_rotation_deg = 20.0, max_translation_m = 0.05 }}
+set = ["noise.pixel_std_px={sigma}", "stop.threshold={0.5 + 2.5 * sigma}"]
+"""
+    for sigma in (0.0, 0.5)
+)
+
+
+def test_cases_grouped_by_hand_report_as_one_sweep(tmp_path) -> None:
+    """Cases sharing a group and carrying levels (a setting that follows the level, such as
+    the stop threshold of a noise level) are reported like a sweep, on their own axis label."""
+    suite = load_suite(write_suite(tmp_path, GROUPED, "grouped.toml"))
+    assert [c.group for c in suite.all_cases()] == ["noise", "noise"]
+    out = tmp_path / "out"
+    res = run_suite(suite, out, jobs=1, log=None)
+    assert len(res.records) == 4
+    assert {r["level"] for r in res.records} == {0.0, 0.5}
+    report = (out / "report.md").read_text()
+    assert "### Sweep `noise`" in report and "Success against pixel noise std (px)" in report
+    assert "### Case `noise" not in report
+
+
 def test_batched_runs_match_runs_alone() -> None:
     base = load_scenario(
         SCEN / "paper_general.toml",

@@ -142,7 +142,8 @@ def write_report(
     present = {r["law"] for r in records}
     laws = [law for law in laws_all if law in present]
     laws += sorted(present - set(laws))
-    sweep_labels = {s.name: s.label for s in suite.sweeps}
+    sweep_labels = {c.group: c.label for c in suite.cases if c.group and c.label}
+    sweep_labels.update({s.name: s.label for s in suite.sweeps})
     case_info = {c.name: c for c in suite.all_cases()}
     lines = [f"# Benchmark suite `{suite.name}`", ""]
     if suite.description:

@@ -99,6 +99,8 @@ class Case:
         group: Report group (default: the case name).
         level: The swept value (reported on the x axis of its group).
         description: One line for the report.
+        label: Axis label of the level in the report, with its unit (cases of one group set
+            the same level axis by hand, e.g. when another setting must follow the level).
     """
 
     name: str
@@ -111,6 +113,7 @@ class Case:
     group: str = ""
     level: float | None = None
     description: str = ""
+    label: str = ""
 
     def validate(self) -> None:
         if not self.name or "/" in self.name:
