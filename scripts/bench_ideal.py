@@ -1,9 +1,10 @@
 """Ideal-camera throughput: one task's loop, and a batched sweep of many random tasks per law.
 
-Usage: python scripts/bench_ideal.py [--tasks 1000] [--repeats 5]
+Usage: python scripts/bench_ideal.py [--tasks 1000] [--repeats 5] [--jobs 2]
 
 Prints per-iteration cost of the single-task loop (median over repeats) for every law, and the
-wall time of a sweep of N random tasks x every law (each law's tasks run as one batch).
+wall time of a sweep of N random tasks x every law (each law's tasks run as one batch; the laws
+are spread over ``--jobs`` processes, the sweep's wall time includes their start-up).
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
+from concurrent.futures import ProcessPoolExecutor
 
 from hybridvs.config import load_scenario
 from hybridvs.laws import registry
@@ -20,10 +22,18 @@ from hybridvs.tasks import random_scenarios
 SCENARIO = "scenarios/paper_general.toml"
 
 
+def sweep_law(law: str, tasks: list) -> tuple[str, float, float, int]:
+    """All tasks under ``law`` as one batch: ``(law, seconds, converged share, iterations)``."""
+    t0 = time.perf_counter()
+    res = run_scenarios([s.with_law(law) for s in tasks])
+    return law, time.perf_counter() - t0, float(res.converged.mean()), int(res.iterations.sum())
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--tasks", type=int, default=1000)
     p.add_argument("--repeats", type=int, default=5)
+    p.add_argument("--jobs", type=int, default=2, help="processes for the sweep (default 2)")
     p.add_argument(
         "--laws",
         default=",".join(n for n in registry.names() if not registry.get(n).model_free),
@@ -52,19 +62,18 @@ def main() -> None:
     total_iters = 0
     converged = 0
     start = time.perf_counter()
-    for law in laws:
-        t0 = time.perf_counter()
-        res = run_scenarios([s.with_law(law) for s in tasks])
-        total_iters += int(res.iterations.sum())
-        converged += int(res.converged.sum())
-        print(
-            f"  sweep {law:5s}: {args.tasks} tasks in {time.perf_counter() - t0:6.2f} s, "
-            f"{res.converged.mean():.1%} converged, {int(res.iterations.sum())} iterations"
-        )
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        for law, sec, conv, iters in pool.map(sweep_law, laws, [tasks] * len(laws)):
+            total_iters += iters
+            converged += round(conv * args.tasks)
+            print(
+                f"  sweep {law:5s}: {args.tasks} tasks in {sec:6.2f} s, "
+                f"{conv:.1%} converged, {iters} iterations"
+            )
     wall = time.perf_counter() - start
     n_runs = args.tasks * len(laws)
     print(
-        f"sweep: {n_runs} runs ({args.tasks} tasks x {len(laws)} laws) in "
+        f"sweep: {n_runs} runs ({args.tasks} tasks x {len(laws)} laws, {args.jobs} processes) in "
         f"{wall:.1f} s = {n_runs / wall:.0f} runs/s, {total_iters / wall:.0f} task-iterations/s; "
         f"{converged}/{n_runs} converged"
     )
