@@ -14,7 +14,7 @@ from __future__ import annotations
 import tomllib
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 import tomli_w
@@ -54,6 +54,12 @@ class PoseSpec:
     theta_u_rad: Vec3 | None = None
     rpy_deg: Vec3 | None = None
     rotation_matrix: tuple[Vec3, Vec3, Vec3] | None = None
+
+    #: Alternatives of which a table gives at most one (a partial table over a default pose
+    #: that names one of them replaces the default's rotation).
+    EXCLUSIVE_FIELDS: ClassVar[tuple[tuple[str, ...], ...]] = (
+        ("theta_u_rad", "rpy_deg", "rotation_matrix"),
+    )
 
     def validate(self) -> None:
         given = [n for n in ("theta_u_rad", "rpy_deg", "rotation_matrix") if getattr(self, n)]

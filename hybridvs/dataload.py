@@ -118,7 +118,10 @@ def from_dict(cls: type[T], data: dict[str, Any], path: str = "") -> T:
     kwargs = {}
     for name, f in fields.items():
         if name in data:
-            kwargs[name] = _convert(data[name], hints[name], _join(path, name))
+            value = data[name]
+            if isinstance(value, dict) and f.default_factory is not dataclasses.MISSING:
+                value = _over_default(f.default_factory(), value)
+            kwargs[name] = _convert(value, hints[name], _join(path, name))
         elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
             raise ScenarioError(
                 _join(path, name), f"missing required field ({_type_name(hints[name])})"
@@ -132,6 +135,24 @@ def from_dict(cls: type[T], data: dict[str, Any], path: str = "") -> T:
             # validate() names fields relative to its own table.
             raise ScenarioError(_join(path, err.field), err.message) from None
     return obj
+
+
+def _over_default(default: Any, given: dict[str, Any]) -> dict[str, Any]:
+    """A partial table laid over a field's default: the default's entries, then the given ones.
+
+    So ``--set mujoco.target_in_world.translation_m=[...]`` moves the default target and keeps
+    its default orientation. Entries of one of the default class's ``EXCLUSIVE_FIELDS`` groups
+    (e.g. a pose's rotation parametrisations) are all dropped from the default when the table
+    gives one of them.
+    """
+    if not dataclasses.is_dataclass(default):
+        return given
+    base = to_dict(default)
+    for group in getattr(type(default), "EXCLUSIVE_FIELDS", ()):
+        if any(k in given for k in group):
+            for k in group:
+                base.pop(k, None)
+    return {**base, **given}
 
 
 def to_dict(obj: Any) -> Any:

@@ -245,3 +245,15 @@ def test_run_outputs_recording_and_figures(tmp_path):
         "trajectory.csv",
     ]
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+
+
+def test_partial_table_keeps_the_fields_default():
+    """Setting one field of a defaulted pose keeps the rest of that default (not the class's);
+    naming another rotation parametrisation replaces the default's rotation."""
+    moved = load_scenario(ROTATION, ("mujoco.target_in_world.translation_m=[0.4, 0.1, -0.2]",))
+    assert moved.mujoco.target_in_world.translation_m == (0.4, 0.1, -0.2)
+    assert moved.mujoco.target_in_world.rpy_deg == (180.0, 0.0, 0.0)  # the default's
+    turned = load_scenario(ROTATION, ("mujoco.target_in_world.theta_u_rad=[3.0, 0.0, 0.0]",))
+    assert turned.mujoco.target_in_world.theta_u_rad == (3.0, 0.0, 0.0)
+    assert turned.mujoco.target_in_world.rpy_deg is None
+    assert turned.mujoco.target_in_world.translation_m == (0.5, 0.12, -0.2)
