@@ -194,7 +194,6 @@ def run_loop(
     active = np.ones(B, dtype=bool)
     iterations = np.zeros(B, dtype=np.int64)
     reasons = np.full(B, MAX_ITERATIONS, dtype=object)
-    all_active = True
     times: list[float] = []
     w_T_o = None
     twist = None
@@ -216,8 +215,7 @@ def run_loop(
         else:
             meas_rms = measured_pixel_rms(obs, goal_uv)
         stopping, reason = stop_reasons(scenario, out, meas_rms, obs.status)
-        all_active = all_active and bool(active.all())
-        if reason is not None or not all_active:
+        if reason is not None or not active.all():
             stopping &= active
             twist = np.where((active & ~stopping)[:, None], out.twist, 0.0)
         else:
