@@ -12,7 +12,7 @@ Paper form (``rotation_error = "paper"``)::
 
 ``d c0_t_c / dt = c0_R_c v`` because ``c0_T_c`` moves by the body twist (``c0_T_c exp6(v dt)``),
 and ``d theta_u(c0_R_c) / dt = L_w(theta_u(c0_R_c)) omega`` with the same ``L_w`` as for
-``cd_R_c`` (:func:`~hybridvs.features.pose.thetau_interaction`): the formula holds for the
+``cd_R_c`` (:func:`~hybridvs.geometry.log3_jacobian`): the formula holds for the
 rotation of the moving camera w.r.t. *any* fixed frame (tests check it by finite differences).
 
 The difference of two theta-u vectors is zero only at ``c0_R_c = c0_R_cd`` (theta-u is
@@ -38,11 +38,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from hybridvs.config import LawConfig
-from hybridvs.features.pose import (
-    pose_features_cdc,
-    pose_interaction_cdc,
-    thetau_interaction,
-)
+from hybridvs.features.pose import pose_features_cdc, pose_interaction_cdc
 from hybridvs.geometry import inv_pose, log3, log3_jacobian
 from hybridvs.laws import hybrid
 from hybridvs.laws.base import Goal, Measurement, ServoLaw, zero_where_not
@@ -88,8 +84,8 @@ def model_free_pose_error(
     if rotation_error == "paper":
         tu, tud = log3(R), log3(Rd)
         e[:, 3:] = tu - tud
-        J[:, 3:, 3:] = thetau_interaction(tu)
-        Js[:, 3:, 3:] = thetau_interaction(tud)
+        J[:, 3:, 3:] = log3_jacobian(R)
+        Js[:, 3:, 3:] = log3_jacobian(Rd)
     else:
         cdR = np.swapaxes(Rd, -1, -2) @ R
         e[:, 3:] = log3(cdR)
