@@ -55,14 +55,14 @@ class PoseSpec:
     rpy_deg: Vec3 | None = None
     rotation_matrix: tuple[Vec3, Vec3, Vec3] | None = None
 
-    #: Alternatives of which a table gives at most one (a partial table over a default pose
-    #: that names one of them replaces the default's rotation).
-    EXCLUSIVE_FIELDS: ClassVar[tuple[tuple[str, ...], ...]] = (
-        ("theta_u_rad", "rpy_deg", "rotation_matrix"),
-    )
+    #: The rotation parametrisations, of which a pose gives at most one.
+    ROTATION_FIELDS: ClassVar[tuple[str, ...]] = ("theta_u_rad", "rpy_deg", "rotation_matrix")
+    #: Groups of alternatives (a partial table over a default pose that names one of them
+    #: replaces the default's rotation; see :func:`hybridvs.dataload.from_dict`).
+    EXCLUSIVE_FIELDS: ClassVar[tuple[tuple[str, ...], ...]] = (ROTATION_FIELDS,)
 
     def validate(self) -> None:
-        given = [n for n in ("theta_u_rad", "rpy_deg", "rotation_matrix") if getattr(self, n)]
+        given = [n for n in self.ROTATION_FIELDS if getattr(self, n)]
         if len(given) > 1:
             raise ScenarioError(given[1], f"give one rotation, not both {given[0]} and {given[1]}")
         if self.rotation_matrix is not None:
