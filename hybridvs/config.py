@@ -20,7 +20,7 @@ import numpy as np
 import tomli_w
 
 from hybridvs.camera import Intrinsics
-from hybridvs.dataload import from_dict, to_dict
+from hybridvs.dataload import from_dict, require_positive, to_dict
 from hybridvs.errors import GeometryError, ScenarioError
 from hybridvs.geometry import check_rotation, exp3, make_pose, rpy_deg_to_matrix, transform_points
 from hybridvs.modelfree.config import ModelFreeConfig
@@ -286,9 +286,7 @@ class WeightsConfig:
     min_weight: float = 0.05
 
     def validate(self) -> None:
-        for name in ("lambda1", "lambda2", "omega_2d", "omega_3d", "tau_s"):
-            if not getattr(self, name) > 0:
-                raise ScenarioError(name, f"must be > 0, got {getattr(self, name)}")
+        require_positive(self, "lambda1", "lambda2", "omega_2d", "omega_3d", "tau_s")
         if not 0 < self.min_weight < 0.5:
             raise ScenarioError("min_weight", f"must be in (0, 0.5), got {self.min_weight}")
 
@@ -351,8 +349,7 @@ class StopConfig:
     on_feature_loss: Literal["continue", "stop"] = "stop"
 
     def validate(self) -> None:
-        if not self.threshold > 0:
-            raise ScenarioError("threshold", f"must be > 0, got {self.threshold}")
+        require_positive(self, "threshold")
 
 
 @dataclass(frozen=True)

@@ -137,6 +137,15 @@ def from_dict(cls: type[T], data: dict[str, Any], path: str = "") -> T:
     return obj
 
 
+def require_positive(obj: Any, *names: str) -> None:
+    """Raise :class:`ScenarioError` naming the first of the fields ``names`` of ``obj`` that is
+    not ``> 0`` (NaN included), for use in ``validate()``."""
+    for name in names:
+        value = getattr(obj, name)
+        if not value > 0:
+            raise ScenarioError(name, f"must be > 0, got {value}")
+
+
 def _over_default(default: Any, given: dict[str, Any]) -> dict[str, Any]:
     """A partial table laid over a field's default: the default's entries, then the given ones.
 

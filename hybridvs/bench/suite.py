@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from hybridvs.config import PoseSpec
-from hybridvs.dataload import from_dict
+from hybridvs.dataload import from_dict, require_positive
 from hybridvs.errors import ScenarioError
 
 BackendName = Literal["ideal", "mujoco"]
@@ -44,9 +44,7 @@ class SuccessCriteria:
     require_converged: bool = True
 
     def validate(self) -> None:
-        for name in ("max_translation_error_m", "max_rotation_error_deg"):
-            if not getattr(self, name) > 0:
-                raise ScenarioError(name, f"must be > 0, got {getattr(self, name)}")
+        require_positive(self, "max_translation_error_m", "max_rotation_error_deg")
 
     def is_success(self, metrics: dict[str, Any]) -> bool:
         """Apply the criteria to :func:`hybridvs.metrics.task_metrics` output."""

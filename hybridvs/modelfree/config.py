@@ -13,6 +13,7 @@ from typing import Literal
 
 import numpy as np
 
+from hybridvs.dataload import require_positive
 from hybridvs.errors import ScenarioError
 
 Vec3 = tuple[float, float, float]
@@ -98,8 +99,7 @@ class ModelFreeConfig:
             )
         if self.pixel_std_px is not None and not self.pixel_std_px >= 0:
             raise ScenarioError("pixel_std_px", f"must be >= 0, got {self.pixel_std_px}")
-        if not self.min_pixel_std_px > 0:
-            raise ScenarioError("min_pixel_std_px", f"must be > 0, got {self.min_pixel_std_px}")
+        require_positive(self, "min_pixel_std_px")
         if not self.degeneracy_px > 0:
             raise ScenarioError("degeneracy_px", f"must be > 0 pixels, got {self.degeneracy_px}")
         if self.min_points < 6:

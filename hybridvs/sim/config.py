@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hybridvs.config import PoseSpec
+from hybridvs.dataload import require_positive
 from hybridvs.errors import ScenarioError
 
 
@@ -51,9 +52,7 @@ class ActuatorConfig:
     gravity_compensation: bool = True
 
     def validate(self) -> None:
-        for name in ("kp", "kv"):
-            if not getattr(self, name) > 0:
-                raise ScenarioError(name, f"must be > 0, got {getattr(self, name)}")
+        require_positive(self, "kp", "kv")
         if self.armature < 0:
             raise ScenarioError("armature", f"must be >= 0, got {self.armature}")
 
